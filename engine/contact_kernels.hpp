@@ -1,0 +1,156 @@
+// Batch kernels: the geometry stage of particle-particle and particle-wall
+// contacts followed by one statically chosen ContactLaw, looped over a batch
+// of contacts that share the law. The switch on the law happens once per
+// batch (dispatch_*), never per contact.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "contact_laws.hpp"
+#include "contacts.hpp"
+#include "particles.hpp"
+#include "walls.hpp"
+
+namespace grist {
+
+struct KernelContext {
+    const ParticleStore& particles;
+    const InteractionTable& table;
+    const std::vector<Wall>& walls;
+    double history_dt;  // dt of the tangential increment (0 = evaluate without advancing)
+};
+
+// Particle-particle batch [begin, end). Returns the largest delta / R_min.
+template <class Law>
+double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin, std::uint32_t end) {
+    const ParticleStore& P = ctx.particles;
+    const Vec3* x = P.position.data();
+    const Vec3* v = P.velocity.data();
+    const Vec3* w = P.angular_velocity.data();
+    const double* rad = P.radius.data();
+    const double* mass = P.mass.data();
+    const std::uint16_t* mat = P.material.data();
+    const PairParams* params = ctx.table.data();
+    const std::size_t nmat = ctx.table.material_count();
+    const double dt = ctx.history_dt;
+    double ratio = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : ratio)
+    for (std::uint32_t k = begin; k < end; ++k) {
+        const std::uint32_t i = C.i[k], j = C.j[k];
+        const Vec3 d = x[j] - x[i];
+        const double rsum = rad[i] + rad[j];
+        const double dist2 = norm2(d);
+        if (dist2 >= rsum * rsum) {
+            C.xi[k] = Vec3{};
+            C.force_i[k] = C.torque_i[k] = C.torque_j[k] = Vec3{};
+            C.overlap[k] = 0.0;
+            continue;
+        }
+        const double dist = std::sqrt(dist2);
+        const Vec3 n = dist > 0.0 ? (1.0 / dist) * d : Vec3{1, 0, 0};
+        ContactGeometry g;
+        g.normal = n;
+        g.overlap = rsum - dist;
+        g.lever_i = rad[i] - 0.5 * g.overlap;
+        g.lever_j = rad[j] - 0.5 * g.overlap;
+        // v_c = (v_i + w_i x r_ic) - (v_j + w_j x r_jc), r_ic = lever_i n, r_jc = -lever_j n
+        g.contact_velocity = (v[i] + g.lever_i * cross(w[i], n)) - (v[j] - g.lever_j * cross(w[j], n));
+        g.r_eff = rad[i] * rad[j] / rsum;
+        g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+        g.radius_i = rad[i];
+        g.radius_j = rad[j];
+        g.spin_i = w[i];
+        g.spin_j = w[j];
+        const PairParams& pp = params[mat[i] * nmat + mat[j]];
+        LinearCoefficients lin{};
+        if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = C.lin[k - C.linear_base];
+        const ContactResult r = Law::apply(pp, g, dt, lin, C.xi[k]);
+        C.force_i[k] = r.force_i;
+        C.torque_i[k] = r.torque_i;
+        C.torque_j[k] = r.torque_j;
+        C.overlap[k] = g.overlap;
+        ratio = std::max(ratio, g.overlap / std::min(rad[i], rad[j]));
+    }
+    return ratio;
+}
+
+// Particle-wall batch [begin, end). The wall is rigid (R* = R_i, m* = m_i)
+// and moves with its prescribed velocity field.
+template <class Law>
+double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin, std::uint32_t end) {
+    const ParticleStore& P = ctx.particles;
+    const PairParams* params = ctx.table.data();
+    const std::size_t nmat = ctx.table.material_count();
+    const double dt = ctx.history_dt;
+    double ratio = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : ratio)
+    for (std::uint32_t k = begin; k < end; ++k) {
+        const std::uint32_t p = W.particle[k];
+        const Wall& wall = ctx.walls[W.wall[k]];
+        const Vec3& x = P.position[p];
+        const double r = P.radius[p];
+        const geometry::FeatureDistance fd = wall.feature_distance(W.feature[k], x);
+        const double overlap = r - fd.distance;
+        if (!(overlap > 0.0)) {
+            W.xi[k] = Vec3{};
+            W.force[k] = W.torque[k] = Vec3{};
+            W.overlap[k] = 0.0;
+            continue;
+        }
+        ContactGeometry g;
+        g.normal = fd.normal;
+        g.overlap = overlap;
+        g.lever_i = r - 0.5 * overlap;
+        g.lever_j = 0.0;
+        const Vec3 contact_point = x + g.lever_i * fd.normal;
+        g.contact_velocity =
+            P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], fd.normal) - wall.velocity_at(contact_point);
+        g.r_eff = r;
+        g.m_eff = P.mass[p];
+        g.radius_i = r;
+        g.radius_j = 0.0;
+        // Rolling resistance acts on the rotation relative to the wall.
+        g.spin_i = P.angular_velocity[p] - wall.motion.angular_velocity;
+        g.spin_j = Vec3{};
+        const PairParams& pp = params[P.material[p] * nmat + wall.material];
+        LinearCoefficients lin{};
+        if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[k - W.linear_base];
+        const ContactResult res = Law::apply(pp, g, dt, lin, W.xi[k]);
+        W.force[k] = res.force_i;
+        W.torque[k] = res.torque_i;
+        W.overlap[k] = overlap;
+        ratio = std::max(ratio, overlap / r);
+    }
+    return ratio;
+}
+
+using HertzMindlinLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>;
+using HertzMindlinCdtLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
+using LinearSpringLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
+using LinearSpringCdtLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
+
+inline double dispatch_pair_batch(LawId law, const KernelContext& ctx, PairContacts& C,
+                                  std::uint32_t b, std::uint32_t e) {
+    switch (law) {
+        case LawId::HertzMindlin: return pair_batch<HertzMindlinLaw>(ctx, C, b, e);
+        case LawId::HertzMindlinCdt: return pair_batch<HertzMindlinCdtLaw>(ctx, C, b, e);
+        case LawId::LinearSpring: return pair_batch<LinearSpringLaw>(ctx, C, b, e);
+        case LawId::LinearSpringCdt: return pair_batch<LinearSpringCdtLaw>(ctx, C, b, e);
+    }
+    return 0.0;
+}
+
+inline double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W,
+                                  std::uint32_t b, std::uint32_t e) {
+    switch (law) {
+        case LawId::HertzMindlin: return wall_batch<HertzMindlinLaw>(ctx, W, b, e);
+        case LawId::HertzMindlinCdt: return wall_batch<HertzMindlinCdtLaw>(ctx, W, b, e);
+        case LawId::LinearSpring: return wall_batch<LinearSpringLaw>(ctx, W, b, e);
+        case LawId::LinearSpringCdt: return wall_batch<LinearSpringCdtLaw>(ctx, W, b, e);
+    }
+    return 0.0;
+}
+
+}  // namespace grist

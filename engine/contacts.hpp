@@ -1,0 +1,60 @@
+// Contact lists: the Verlet candidate pairs and particle-wall candidates with
+// their per-contact history, grouped into contiguous batches by contact law so
+// each batch runs one templated kernel. Forces are written to per-contact
+// slots and gathered per particle in a fixed order, which makes the result
+// independent of the thread count (bitwise).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "contact_laws.hpp"
+#include "materials.hpp"
+#include "vec3.hpp"
+
+namespace grist {
+
+// Contiguous index ranges of a contact list, one per law: batch L is
+// [begin[L], begin[L+1]).
+using LawRanges = std::array<std::uint32_t, kLawCount + 1>;
+
+// Compressed rows: for particle p the entries entry[row[p] .. row[p+1]).
+struct ParticleRows {
+    std::vector<std::uint32_t> row;
+    std::vector<std::uint32_t> entry;
+};
+
+struct PairContacts {
+    // Particle indices; the pair is oriented so that id[i] < id[j], and the
+    // history is stored from i's side (force-laws.md section 5).
+    std::vector<std::uint32_t> i, j;
+    std::vector<Vec3> xi;                  // tangential spring displacement, m
+    std::vector<LinearCoefficients> lin;   // linear-law batches only, offset by linear_base
+    std::uint32_t linear_base = 0;
+    LawRanges law_begin{};
+    // Per-contact results of the last force evaluation.
+    std::vector<Vec3> force_i, torque_i, torque_j;
+    std::vector<double> overlap;  // > 0 in contact, else 0
+    // Gather rows: entry = (slot << 1) | (particle is j ? 1 : 0).
+    ParticleRows rows;
+
+    std::size_t size() const { return i.size(); }
+};
+
+struct WallContacts {
+    std::vector<std::uint32_t> particle;
+    std::vector<std::uint16_t> wall;
+    std::vector<std::uint8_t> feature;
+    std::vector<Vec3> xi;
+    std::vector<LinearCoefficients> lin;
+    std::uint32_t linear_base = 0;
+    LawRanges law_begin{};
+    std::vector<Vec3> force, torque;
+    std::vector<double> overlap;
+    ParticleRows rows;  // entry = slot
+
+    std::size_t size() const { return particle.size(); }
+};
+
+}  // namespace grist

@@ -1,0 +1,49 @@
+// The particle store: one contiguous array per field (structure of arrays) so
+// the force and integration loops stream through exactly the fields they use.
+// Particles are identified by a stable id that never changes while the store
+// is re-sorted for locality; contact history is keyed by these ids.
+// Non-spherical particles will add orientation and body-frame inertia arrays
+// beside these; spheres keep the scalar inverse inertia below.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "vec3.hpp"
+
+namespace grist {
+
+using ParticleId = std::uint64_t;
+
+struct ParticleStore {
+    std::vector<ParticleId> id;
+    std::vector<Vec3> position;          // m
+    std::vector<Vec3> velocity;          // m/s
+    std::vector<Vec3> angular_velocity;  // rad/s
+    std::vector<Vec3> force;             // N, sum of contact and body forces
+    std::vector<Vec3> torque;            // N m, about the particle centre
+    std::vector<double> radius;          // m
+    std::vector<double> mass;            // kg
+    std::vector<double> inv_mass;        // 1/kg
+    std::vector<double> inv_inertia;     // 1/(kg m^2), sphere: 1/((2/5) m R^2)
+    std::vector<std::uint16_t> material;
+
+    std::size_t size() const { return id.size(); }
+    bool empty() const { return id.empty(); }
+
+    // Appends a solid sphere of the given density (kg/m^3).
+    void add_sphere(ParticleId pid, const Vec3& x, const Vec3& v, const Vec3& omega, double r,
+                    std::uint16_t mat, double density);
+
+    // Reorders every field so that new index k holds old index order[k].
+    void permute(const std::vector<std::uint32_t>& order);
+
+    // Removes the particles whose flag is non-zero, keeping the order of the
+    // rest. Returns how many were removed.
+    std::size_t remove_flagged(const std::vector<std::uint8_t>& flag);
+
+    void reserve(std::size_t n);
+};
+
+}  // namespace grist

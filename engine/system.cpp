@@ -1,0 +1,511 @@
+// The DEM time loop: integration, neighbour rebuilds with history carried by
+// stable ids, law-batched contact kernels and the deterministic gather.
+#include "system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "contact_kernels.hpp"
+
+namespace grist {
+
+namespace {
+
+// History saved before a rebuild, addressable by (stable id a, key b): rows
+// by id a (ids are dense and never reused), a short scan over b inside a row.
+struct KeyedHistory {
+    std::vector<std::uint32_t> row;
+    std::vector<std::uint64_t> key_b;
+    std::vector<Vec3> xi;
+
+    void build(std::size_t id_count, const std::vector<std::uint64_t>& a,
+               const std::vector<std::uint64_t>& b, const std::vector<Vec3>& values) {
+        row.assign(id_count + 1, 0);
+        for (std::uint64_t ka : a) ++row[ka + 1];
+        for (std::size_t k = 0; k < id_count; ++k) row[k + 1] += row[k];
+        key_b.resize(a.size());
+        xi.resize(a.size());
+        std::vector<std::uint32_t> fill(row.begin(), row.end() - 1);
+        for (std::size_t k = 0; k < a.size(); ++k) {
+            const std::uint32_t at = fill[a[k]]++;
+            key_b[at] = b[k];
+            xi[at] = values[k];
+        }
+    }
+    Vec3 find(std::uint64_t a, std::uint64_t b) const {
+        if (a + 1 >= row.size()) return {};
+        for (std::uint32_t k = row[a]; k < row[a + 1]; ++k)
+            if (key_b[k] == b) return xi[k];
+        return {};
+    }
+};
+
+// Stable counting sort of entries by law; returns the permutation and fills
+// the batch ranges.
+std::vector<std::uint32_t> partition_by_law(const std::vector<std::uint8_t>& law, LawRanges& begin) {
+    std::array<std::uint32_t, kLawCount + 1> count{};
+    for (std::uint8_t l : law) ++count[l + 1];
+    for (int l = 0; l < kLawCount; ++l) count[l + 1] += count[l];
+    begin = count;
+    std::vector<std::uint32_t> order(law.size());
+    for (std::size_t k = 0; k < law.size(); ++k) order[count[law[k]]++] = static_cast<std::uint32_t>(k);
+    return order;
+}
+
+template <class T>
+void apply_order(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+    std::vector<T> tmp(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) tmp[k] = v[order[k]];
+    v.swap(tmp);
+}
+
+constexpr std::uint64_t wall_key(std::uint16_t wall, std::uint8_t feature) {
+    return (static_cast<std::uint64_t>(wall) << 8) | feature;
+}
+
+}  // namespace
+
+ParticleId System::add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, double radius,
+                              std::uint16_t material) {
+    const ParticleId pid = next_id_++;
+    particles.add_sphere(pid, x, v, omega, radius, material, materials[material].density);
+    particles.force.back() = particles.mass.back() * gravity;
+    rebuild_pending_ = true;
+    return pid;
+}
+
+void System::initialize() {
+    for (Wall& w : walls) w.set_time(time);
+    for (ParticleId pid : particles.id) next_id_ = std::max(next_id_, pid + 1);
+    rebuild(true);
+    compute_forces(0.0);
+}
+
+void System::force_rebuild(bool resort) { rebuild(resort); }
+
+double System::domain_reach() const {
+    const Vec3 span = domain.hi - domain.lo;
+    const double d = norm(span);
+    return std::isfinite(d) ? d : 1e300;
+}
+
+bool System::step() {
+    if (before_step) before_step(*this);
+    ParticleStore& P = particles;
+    const std::size_t n = P.size();
+    const double half = 0.5 * dt;
+    double max_d2 = 0.0;
+    Vec3* x = P.position.data();
+    Vec3* v = P.velocity.data();
+    Vec3* w = P.angular_velocity.data();
+    const Vec3* f = P.force.data();
+    const Vec3* t = P.torque.data();
+    const double* im = P.inv_mass.data();
+    const double* ii = P.inv_inertia.data();
+    const Vec3* xr = reference_position_.data();
+    const bool have_ref = reference_position_.size() == n;
+    // Kick (half step) and drift; track the largest displacement since the
+    // last rebuild for the skin criterion.
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+    for (std::size_t p = 0; p < n; ++p) {
+        v[p] += (half * im[p]) * f[p];
+        w[p] += (half * ii[p]) * t[p];
+        x[p] += dt * v[p];
+        if (have_ref) max_d2 = std::max(max_d2, norm2(x[p] - xr[p]));
+    }
+    time += dt;
+    ++step_count;
+    for (Wall& wall : walls) wall.set_time(time);
+
+    const double skin = neighbor.skin;
+    const double max_disp = std::sqrt(max_d2);
+    double wall_motion = 0.0;
+    const double elapsed = time - reference_time_;
+    for (const Wall& wall : walls)
+        wall_motion = std::max(wall_motion, wall.surface_motion_bound(elapsed, domain_reach()));
+    if (rebuild_pending_ || !have_ref || 2.0 * max_disp >= skin || max_disp + wall_motion >= skin) {
+        const bool resort = neighbor.sort_every > 0 &&
+                            (rebuilds_ % static_cast<std::uint64_t>(neighbor.sort_every)) == 0;
+        rebuild(resort);
+    }
+    compute_forces(dt);
+
+    // Closing half kick.
+    const std::size_t m = P.size();
+    v = P.velocity.data();
+    w = P.angular_velocity.data();
+    f = P.force.data();
+    t = P.torque.data();
+    im = P.inv_mass.data();
+    ii = P.inv_inertia.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t p = 0; p < m; ++p) {
+        v[p] += (half * im[p]) * f[p];
+        w[p] += (half * ii[p]) * t[p];
+    }
+    return check_finite();
+}
+
+bool System::check_finite() {
+    const ParticleStore& P = particles;
+    const std::size_t n = P.size();
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+    for (std::size_t p = 0; p < n; ++p)
+        bad |= !(all_finite(P.position[p]) && all_finite(P.velocity[p]) &&
+                 all_finite(P.angular_velocity[p]));
+    if (!bad) return true;
+    for (std::size_t p = 0; p < n; ++p) {
+        const char* field = !all_finite(P.position[p])   ? "position"
+                            : !all_finite(P.velocity[p]) ? "velocity"
+                            : !all_finite(P.angular_velocity[p]) ? "angular_velocity"
+                                                                 : nullptr;
+        if (field) {
+            nonfinite_ = NonFiniteReport{P.id[p], step_count, time, field};
+            return false;
+        }
+    }
+    return true;
+}
+
+void System::rebuild(bool resort) {
+    ParticleStore& P = particles;
+    ++rebuilds_;
+    rebuild_pending_ = false;
+
+    // 1. Save the live history under stable ids.
+    const std::size_t id_count = static_cast<std::size_t>(next_id_);
+    KeyedHistory pair_history, wall_history;
+    {
+        std::vector<std::uint64_t> a, b;
+        std::vector<Vec3> values;
+        for (std::size_t k = 0; k < pairs_.size(); ++k) {
+            if (norm2(pairs_.xi[k]) == 0.0) continue;
+            a.push_back(P.id[pairs_.i[k]]);
+            b.push_back(P.id[pairs_.j[k]]);
+            values.push_back(pairs_.xi[k]);
+        }
+        pair_history.build(id_count, a, b, values);
+        a.clear();
+        b.clear();
+        values.clear();
+        for (std::size_t k = 0; k < wall_contacts_.size(); ++k) {
+            if (norm2(wall_contacts_.xi[k]) == 0.0) continue;
+            a.push_back(P.id[wall_contacts_.particle[k]]);
+            b.push_back(wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
+            values.push_back(wall_contacts_.xi[k]);
+        }
+        wall_history.build(id_count, a, b, values);
+    }
+
+    // 2. Remove particles that left the domain.
+    {
+        std::vector<std::uint8_t> outside(P.size(), 0);
+        std::size_t count = 0;
+        for (std::size_t p = 0; p < P.size(); ++p)
+            if (!domain.contains(P.position[p])) outside[p] = 1, ++count;
+        if (count) removed_ += P.remove_flagged(outside);
+    }
+    const std::size_t n = P.size();
+
+    // 3. Cell grid over the particles' bounding box; cell edge 2 r_max + skin
+    //    so every candidate lies in the 27 neighbouring cells.
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    double r_max = 0.0;
+    for (std::size_t p = 0; p < n; ++p) {
+        const Vec3& x = P.position[p];
+        lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+        hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+        r_max = std::max(r_max, P.radius[p]);
+    }
+    if (n == 0) lo = hi = Vec3{};
+    double cell = std::max(2.0 * r_max + neighbor.skin, 1e-12);
+    std::array<int, 3> dims{};
+    const double cell_limit = 2.0 * static_cast<double>(n) + 64.0;
+    for (;;) {
+        double total = 1.0;
+        for (int a = 0; a < 3; ++a) {
+            dims[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+            total *= dims[a];
+        }
+        if (total <= cell_limit) break;
+        cell *= 1.26;
+    }
+    const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    auto cell_of = [&](const Vec3& x) {
+        std::size_t c = 0;
+        for (int a = 2; a >= 0; --a) {
+            int k = static_cast<int>((x[a] - lo[a]) / cell);
+            k = std::clamp(k, 0, dims[a] - 1);
+            c = c * dims[a] + k;
+        }
+        return c;
+    };
+    std::vector<std::uint32_t> cell_start(cells + 1, 0);
+    std::vector<std::uint32_t> cell_id(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        cell_id[p] = static_cast<std::uint32_t>(cell_of(P.position[p]));
+        ++cell_start[cell_id[p] + 1];
+    }
+    for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
+    std::vector<std::uint32_t> cell_items(n);
+    {
+        std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+        for (std::size_t p = 0; p < n; ++p) cell_items[fill[cell_id[p]]++] = static_cast<std::uint32_t>(p);
+    }
+    // 4. Optional spatial re-sort: particles in cell order (x fastest), so
+    //    neighbours sit close in memory.
+    if (resort && n > 0) {
+        P.permute(cell_items);
+        for (std::size_t p = 0; p < n; ++p) cell_items[p] = static_cast<std::uint32_t>(p);
+    }
+
+    build_pairs(cell_start, cell_items, dims, lo, cell);
+    build_wall_contacts();
+
+    // 5. Carry history by stable ids.
+    for (std::size_t k = 0; k < pairs_.size(); ++k)
+        pairs_.xi[k] = pair_history.find(P.id[pairs_.i[k]], P.id[pairs_.j[k]]);
+    for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
+        wall_contacts_.xi[k] = wall_history.find(
+            P.id[wall_contacts_.particle[k]],
+            wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
+
+    reference_position_ = P.position;
+    reference_time_ = time;
+}
+
+void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
+                         const std::vector<std::uint32_t>& cell_items,
+                         const std::array<int, 3>& dims, const Vec3& grid_lo, double cell_size) {
+    const ParticleStore& P = particles;
+    const std::size_t n = P.size();
+    const double skin = neighbor.skin;
+    // Count, then fill, each particle's partners with a larger stable id, in
+    // cell traversal order: the list does not depend on the thread count.
+    std::vector<std::uint32_t> count(n + 1, 0);
+    auto visit = [&](std::size_t a, auto&& emit) {
+        const Vec3& xa = P.position[a];
+        int c[3];
+        for (int d = 0; d < 3; ++d)
+            c[d] = std::clamp(static_cast<int>((xa[d] - grid_lo[d]) / cell_size), 0, dims[d] - 1);
+        const ParticleId ida = P.id[a];
+        const double ra = P.radius[a] + skin;
+        for (int dz = -1; dz <= 1; ++dz) {
+            const int z = c[2] + dz;
+            if (z < 0 || z >= dims[2]) continue;
+            for (int dy = -1; dy <= 1; ++dy) {
+                const int y = c[1] + dy;
+                if (y < 0 || y >= dims[1]) continue;
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int xx = c[0] + dx;
+                    if (xx < 0 || xx >= dims[0]) continue;
+                    const std::size_t cell = (static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + xx;
+                    for (std::uint32_t k = cell_start[cell]; k < cell_start[cell + 1]; ++k) {
+                        const std::uint32_t b = cell_items[k];
+                        if (P.id[b] <= ida) continue;
+                        const double reach = ra + P.radius[b];
+                        if (norm2(P.position[b] - xa) < reach * reach) emit(b);
+                    }
+                }
+            }
+        }
+    };
+#pragma omp parallel for schedule(dynamic, 256)
+    for (std::size_t a = 0; a < n; ++a) {
+        std::uint32_t c = 0;
+        visit(a, [&](std::uint32_t) { ++c; });
+        count[a + 1] = c;
+    }
+    for (std::size_t a = 0; a < n; ++a) count[a + 1] += count[a];
+    const std::size_t total = count[n];
+    std::vector<std::uint32_t> pi(total), pj(total);
+#pragma omp parallel for schedule(dynamic, 256)
+    for (std::size_t a = 0; a < n; ++a) {
+        std::uint32_t at = count[a];
+        visit(a, [&](std::uint32_t b) {
+            pi[at] = static_cast<std::uint32_t>(a);
+            pj[at] = b;
+            ++at;
+        });
+    }
+
+    // Group by law (stable, so the order inside each batch is preserved).
+    std::vector<std::uint8_t> law(total);
+    for (std::size_t k = 0; k < total; ++k)
+        law[k] = static_cast<std::uint8_t>(table.get(P.material[pi[k]], P.material[pj[k]]).law);
+    const std::vector<std::uint32_t> order = partition_by_law(law, pairs_.law_begin);
+    apply_order(pi, order);
+    apply_order(pj, order);
+    pairs_.i.swap(pi);
+    pairs_.j.swap(pj);
+    pairs_.xi.assign(total, Vec3{});
+    pairs_.force_i.assign(total, Vec3{});
+    pairs_.torque_i.assign(total, Vec3{});
+    pairs_.torque_j.assign(total, Vec3{});
+    pairs_.overlap.assign(total, 0.0);
+
+    // Linear-spring constants depend only on the pair: computed here, once.
+    const auto lin_lo = pairs_.law_begin[static_cast<int>(LawId::LinearSpring)];
+    const auto lin_hi = pairs_.law_begin[static_cast<int>(LawId::LinearSpringCdt) + 1];
+    pairs_.linear_base = lin_lo;
+    pairs_.lin.resize(lin_hi - lin_lo);
+    for (std::uint32_t k = lin_lo; k < lin_hi; ++k) {
+        const std::uint32_t a = pairs_.i[k], b = pairs_.j[k];
+        const double r_eff = P.radius[a] * P.radius[b] / (P.radius[a] + P.radius[b]);
+        const double m_eff = P.mass[a] * P.mass[b] / (P.mass[a] + P.mass[b]);
+        pairs_.lin[k - lin_lo] =
+            linear_coefficients(table.get(P.material[a], P.material[b]), r_eff, m_eff);
+    }
+
+    // Gather rows: each particle's slots in increasing slot order.
+    ParticleRows& rows = pairs_.rows;
+    rows.row.assign(n + 1, 0);
+    for (std::size_t k = 0; k < total; ++k) ++rows.row[pairs_.i[k] + 1], ++rows.row[pairs_.j[k] + 1];
+    for (std::size_t p = 0; p < n; ++p) rows.row[p + 1] += rows.row[p];
+    rows.entry.resize(2 * total);
+    std::vector<std::uint32_t> fill(rows.row.begin(), rows.row.end() - 1);
+    for (std::size_t k = 0; k < total; ++k) {
+        rows.entry[fill[pairs_.i[k]]++] = static_cast<std::uint32_t>(k << 1);
+        rows.entry[fill[pairs_.j[k]]++] = static_cast<std::uint32_t>((k << 1) | 1u);
+    }
+}
+
+void System::build_wall_contacts() {
+    const ParticleStore& P = particles;
+    const std::size_t n = P.size();
+    WallContacts& W = wall_contacts_;
+    std::vector<std::uint32_t> particle;
+    std::vector<std::uint16_t> wall;
+    std::vector<std::uint8_t> feature, law;
+    for (std::size_t p = 0; p < n; ++p) {
+        for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+            const Wall& w = walls[wi];
+            for (int fi = 0; fi < w.feature_count(); ++fi) {
+                const double gap = w.feature_distance(fi, P.position[p]).distance - P.radius[p];
+                if (gap < neighbor.skin) {
+                    particle.push_back(static_cast<std::uint32_t>(p));
+                    wall.push_back(static_cast<std::uint16_t>(wi));
+                    feature.push_back(static_cast<std::uint8_t>(fi));
+                    law.push_back(static_cast<std::uint8_t>(table.get(P.material[p], w.material).law));
+                }
+            }
+        }
+    }
+    const std::vector<std::uint32_t> order = partition_by_law(law, W.law_begin);
+    apply_order(particle, order);
+    apply_order(wall, order);
+    apply_order(feature, order);
+    W.particle.swap(particle);
+    W.wall.swap(wall);
+    W.feature.swap(feature);
+    const std::size_t total = W.particle.size();
+    W.xi.assign(total, Vec3{});
+    W.force.assign(total, Vec3{});
+    W.torque.assign(total, Vec3{});
+    W.overlap.assign(total, 0.0);
+    const auto lin_lo = W.law_begin[static_cast<int>(LawId::LinearSpring)];
+    const auto lin_hi = W.law_begin[static_cast<int>(LawId::LinearSpringCdt) + 1];
+    W.linear_base = lin_lo;
+    W.lin.resize(lin_hi - lin_lo);
+    for (std::uint32_t k = lin_lo; k < lin_hi; ++k) {
+        const std::uint32_t p = W.particle[k];
+        W.lin[k - lin_lo] = linear_coefficients(
+            table.get(P.material[p], walls[W.wall[k]].material), P.radius[p], P.mass[p]);
+    }
+    ParticleRows& rows = W.rows;
+    rows.row.assign(n + 1, 0);
+    for (std::size_t k = 0; k < total; ++k) ++rows.row[W.particle[k] + 1];
+    for (std::size_t p = 0; p < n; ++p) rows.row[p + 1] += rows.row[p];
+    rows.entry.resize(total);
+    std::vector<std::uint32_t> fill(rows.row.begin(), rows.row.end() - 1);
+    for (std::size_t k = 0; k < total; ++k) rows.entry[fill[W.particle[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+void System::compute_forces(double history_dt) {
+    const KernelContext ctx{particles, table, walls, history_dt};
+    double ratio = 0.0;
+    for (int l = 0; l < kLawCount; ++l) {
+        const LawId law = static_cast<LawId>(l);
+        if (pairs_.law_begin[l] < pairs_.law_begin[l + 1])
+            ratio = std::max(ratio, dispatch_pair_batch(law, ctx, pairs_, pairs_.law_begin[l],
+                                                         pairs_.law_begin[l + 1]));
+        if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
+            ratio = std::max(ratio, dispatch_wall_batch(law, ctx, wall_contacts_,
+                                                         wall_contacts_.law_begin[l],
+                                                         wall_contacts_.law_begin[l + 1]));
+    }
+    current_overlap_ratio_ = ratio;
+    max_overlap_ratio_ = std::max(max_overlap_ratio_, ratio);
+    gather_forces();
+    accumulate_wall_loads();
+}
+
+void System::gather_forces() {
+    ParticleStore& P = particles;
+    const std::size_t n = P.size();
+    const PairContacts& C = pairs_;
+    const WallContacts& W = wall_contacts_;
+    const Vec3 g = gravity;
+#pragma omp parallel for schedule(static)
+    for (std::size_t p = 0; p < n; ++p) {
+        Vec3 f = P.mass[p] * g;
+        Vec3 t{};
+        for (std::uint32_t r = C.rows.row[p]; r < C.rows.row[p + 1]; ++r) {
+            const std::uint32_t e = C.rows.entry[r];
+            const std::uint32_t slot = e >> 1;
+            if (e & 1u) {
+                f -= C.force_i[slot];
+                t += C.torque_j[slot];
+            } else {
+                f += C.force_i[slot];
+                t += C.torque_i[slot];
+            }
+        }
+        for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
+            const std::uint32_t slot = W.rows.entry[r];
+            f += W.force[slot];
+            t += W.torque[slot];
+        }
+        P.force[p] = f;
+        P.torque[p] = t;
+    }
+}
+
+void System::accumulate_wall_loads() {
+    for (Wall& w : walls) w.force = w.torque = Vec3{};
+    const WallContacts& W = wall_contacts_;
+    // Angular momentum balance: the wall receives -F about its origin plus the
+    // reaction of every couple on the particle: -(cross(x - o, F) + T).
+    for (std::size_t k = 0; k < W.size(); ++k) {
+        if (W.overlap[k] <= 0.0) continue;
+        Wall& w = walls[W.wall[k]];
+        const Vec3& x = particles.position[W.particle[k]];
+        w.force -= W.force[k];
+        w.torque -= cross(x - w.origin, W.force[k]) + W.torque[k];
+    }
+}
+
+double System::kinetic_energy() const {
+    const ParticleStore& P = particles;
+    double e = 0.0;
+    for (std::size_t p = 0; p < P.size(); ++p)
+        e += 0.5 * P.mass[p] * norm2(P.velocity[p]) +
+             0.5 * norm2(P.angular_velocity[p]) / P.inv_inertia[p];
+    return e;
+}
+
+std::size_t System::active_pair_contacts() const {
+    std::size_t c = 0;
+    for (double d : pairs_.overlap) c += d > 0.0;
+    return c;
+}
+
+std::size_t System::active_wall_contacts() const {
+    std::size_t c = 0;
+    for (double d : wall_contacts_.overlap) c += d > 0.0;
+    return c;
+}
+
+}  // namespace grist

@@ -1,0 +1,120 @@
+// The DEM system: particles, materials, walls and the time loop. One step is
+// kick-drift (velocity Verlet), boundary poses at the new time, a neighbour
+// rebuild when some particle or wall surface has moved far enough to break
+// the skin guarantee, contact forces (one templated kernel per law batch),
+// the deterministic gather, and the closing kick. See docs/architecture.md.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "contacts.hpp"
+#include "materials.hpp"
+#include "particles.hpp"
+#include "vec3.hpp"
+#include "walls.hpp"
+
+namespace grist {
+
+struct NeighborSettings {
+    double skin = 0.0;      // m; candidates are kept while the gap is below the skin
+    int sort_every = 20;    // spatial re-sort every this many rebuilds (0 = never)
+};
+
+struct Domain {
+    Vec3 lo{-1e300, -1e300, -1e300};
+    Vec3 hi{1e300, 1e300, 1e300};
+    bool contains(const Vec3& x) const {
+        return x.x >= lo.x && x.y >= lo.y && x.z >= lo.z && x.x <= hi.x && x.y <= hi.y &&
+               x.z <= hi.z;
+    }
+};
+
+// A particle whose state stopped being finite: where and when.
+struct NonFiniteReport {
+    ParticleId id = 0;
+    std::uint64_t step = 0;
+    double time = 0.0;
+    std::string field;  // "position", "velocity" or "angular_velocity"
+};
+
+class System {
+public:
+    ParticleStore particles;
+    std::vector<Material> materials;
+    InteractionTable table;
+    std::vector<Wall> walls;
+    Vec3 gravity{0, 0, -9.81};
+    Domain domain;
+    NeighborSettings neighbor;
+    double dt = 1e-5;
+    double time = 0.0;
+    std::uint64_t step_count = 0;
+
+    // Called once all particles, walls and materials are in place (and again
+    // after particles are added or removed from outside the step loop).
+    void initialize();
+
+    // Advances one time step. Returns false, and fills `nonfinite`, if a
+    // particle's state became NaN or Inf; the state is then not usable.
+    bool step();
+
+    // Adds a sphere with a fresh stable id; forces a neighbour rebuild.
+    ParticleId add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, double radius,
+                          std::uint16_t material);
+    void request_rebuild() { rebuild_pending_ = true; }
+
+    // Called at the start of every step with the step's end time, before the
+    // drift; used by stream insertion. Particles it adds join this step.
+    std::function<void(System&)> before_step;
+
+    // Diagnostics.
+    double kinetic_energy() const;  // J, translational + rotational, order-independent sum
+    double max_overlap_ratio() const { return max_overlap_ratio_; }  // over the run, delta/R_min
+    double current_max_overlap_ratio() const { return current_overlap_ratio_; }
+    std::uint64_t rebuild_count() const { return rebuilds_; }
+    std::uint64_t removed_count() const { return removed_; }
+    std::size_t active_pair_contacts() const;
+    std::size_t active_wall_contacts() const;
+    const PairContacts& pairs() const { return pairs_; }
+    const WallContacts& wall_contacts() const { return wall_contacts_; }
+    const std::optional<NonFiniteReport>& nonfinite() const { return nonfinite_; }
+    ParticleId next_id() const { return next_id_; }
+    void set_next_id(ParticleId id) { next_id_ = id; }
+
+    // Exposed for tests: rebuild the contact lists now (history carried over,
+    // forces untouched), optionally with a spatial re-sort.
+    void force_rebuild(bool resort);
+    // Recomputes forces at the current state without advancing history.
+    void evaluate_forces() { compute_forces(0.0); }
+
+private:
+    void rebuild(bool resort);
+    void build_pairs(const std::vector<std::uint32_t>& cell_start,
+                     const std::vector<std::uint32_t>& cell_items, const std::array<int, 3>& dims,
+                     const Vec3& grid_lo, double cell_size);
+    void build_wall_contacts();
+    void compute_forces(double history_dt);
+    void gather_forces();
+    void accumulate_wall_loads();
+    bool check_finite();
+    double domain_reach() const;
+
+    PairContacts pairs_;
+    WallContacts wall_contacts_;
+    std::vector<Vec3> reference_position_;  // positions at the last rebuild
+    double reference_time_ = 0.0;
+    double max_displacement2_ = 0.0;
+    bool rebuild_pending_ = true;
+    std::uint64_t rebuilds_ = 0;
+    std::uint64_t removed_ = 0;
+    ParticleId next_id_ = 0;
+    double max_overlap_ratio_ = 0.0;
+    double current_overlap_ratio_ = 0.0;
+    std::optional<NonFiniteReport> nonfinite_;
+};
+
+}  // namespace grist

@@ -1,0 +1,306 @@
+// Scene -> Simulation: the one place where scene definitions meet engine
+// types, so neither the loader nor the engine knows about the other.
+#include "build_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace grist::scene {
+
+namespace {
+
+std::string locate(const SourceLocation& w) {
+    std::ostringstream out;
+    out << w.file;
+    if (w.line > 0) out << ":" << w.line << ":" << w.column;
+    if (!w.key_path.empty()) out << ": " << w.key_path;
+    return out.str();
+}
+
+std::uint16_t material_index(const std::vector<std::string>& names, const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return static_cast<std::uint16_t>(it - names.begin());
+}
+
+SizeDistribution to_engine(const SizeDistributionDef& d) {
+    SizeDistribution s;
+    switch (d.kind) {
+        case DistributionKind::Constant: s.kind = SizeKind::Constant; break;
+        case DistributionKind::Uniform: s.kind = SizeKind::Uniform; break;
+        case DistributionKind::Normal: s.kind = SizeKind::Normal; break;
+        case DistributionKind::Lognormal: s.kind = SizeKind::Lognormal; break;
+        case DistributionKind::Discrete: s.kind = SizeKind::Discrete; break;
+    }
+    s.value = d.value;
+    s.min = d.min;
+    s.max = d.max;
+    s.mean = d.mean;
+    s.std_dev = d.std_dev;
+    s.median = d.median;
+    s.sigma = d.sigma;
+    s.values = d.values;
+    s.mass_fractions = d.mass_fractions;
+    return s;
+}
+
+Region to_engine(const RegionDef& r) {
+    Region g;
+    g.kind = r.kind == RegionKind::Box ? Region::Kind::Box : Region::Kind::Cylinder;
+    g.min = r.min;
+    g.max = r.max;
+    g.center = r.center;
+    g.axis = unit_or_zero(r.axis);
+    g.radius = r.radius;
+    g.length = r.length;
+    return g;
+}
+
+// Largest speed a particle is likely to hit something with: free fall over
+// the domain height, wall surface speeds, initial and stream velocities.
+double estimate_impact_speed(const Scene& scene) {
+    if (scene.characteristic_velocity) return *scene.characteristic_velocity;
+    const Vec3 span = scene.domain_max - scene.domain_min;
+    const double g = norm(scene.gravity);
+    double height = 0.0;
+    if (g > 0.0) {
+        const Vec3 down = (1.0 / g) * scene.gravity;
+        height = std::fabs(span.x * down.x) + std::fabs(span.y * down.y) + std::fabs(span.z * down.z);
+    }
+    double v = std::sqrt(2.0 * g * height);
+    for (const WallDef& w : scene.walls) {
+        double reach = 0.0;
+        if (w.kind == WallKind::Cylinder) reach = std::hypot(w.radius, 0.5 * w.length) + norm(w.center - w.motion.rotation_point);
+        if (w.kind == WallKind::Box) reach = 0.5 * norm(w.max - w.min) + norm(0.5 * (w.min + w.max) - w.motion.rotation_point);
+        if (w.kind == WallKind::Plane) reach = norm(span);
+        v = std::max(v, norm(w.motion.velocity) + std::fabs(w.motion.rotation_speed) * reach);
+    }
+    for (const ParticleSourceDef& s : scene.particles) v = std::max(v, norm(s.velocity) + std::sqrt(2.0 * g * height));
+    return std::max(v, 0.1);
+}
+
+double smallest_radius(const ParticleSourceDef& s, const System& system, std::size_t first) {
+    if (s.kind != SourceKind::File) return to_engine(s.radius).smallest();
+    double r = std::numeric_limits<double>::infinity();
+    for (std::size_t p = first; p < system.particles.size(); ++p) r = std::min(r, system.particles.radius[p]);
+    return r;
+}
+
+}  // namespace
+
+BuildError::BuildError(SourceLocation w, const std::string& message)
+    : std::runtime_error(locate(w) + ": " + message), where(std::move(w)), detail(message) {}
+
+std::size_t read_particle_csv(const std::string& path, System& system,
+                              const std::vector<std::string>& material_names,
+                              std::uint16_t default_material, const SourceLocation& where) {
+    std::ifstream in(path);
+    if (!in) throw BuildError(where, "cannot open particle file '" + path + "'");
+    std::string line;
+    int line_no = 0;
+    auto fail = [&](const std::string& msg) {
+        throw BuildError(SourceLocation{path, line_no, 1, where.key_path}, msg);
+    };
+    if (!std::getline(in, line)) {
+        line_no = 1;
+        fail("particle file is empty; expected a header such as x,y,z,radius,material,vx,vy,vz");
+    }
+    ++line_no;
+    std::vector<std::string> columns;
+    {
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, ',')) {
+            c.erase(std::remove_if(c.begin(), c.end(), [](unsigned char ch) { return std::isspace(ch); }), c.end());
+            columns.push_back(c);
+        }
+    }
+    auto column = [&](const std::string& name) {
+        const auto it = std::find(columns.begin(), columns.end(), name);
+        return it == columns.end() ? -1 : static_cast<int>(it - columns.begin());
+    };
+    const int cx = column("x"), cy = column("y"), cz = column("z"), cr = column("radius");
+    const int cm = column("material"), cvx = column("vx"), cvy = column("vy"), cvz = column("vz");
+    if (cx < 0 || cy < 0 || cz < 0 || cr < 0)
+        fail("header must name the columns x, y, z and radius (optional: material, vx, vy, vz)");
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+        static const char* known[] = {"x", "y", "z", "radius", "material", "vx", "vy", "vz"};
+        if (std::find(std::begin(known), std::end(known), columns[k]) == std::end(known))
+            fail("unknown column '" + columns[k] + "' (known: x, y, z, radius, material, vx, vy, vz)");
+    }
+    std::size_t added = 0;
+    while (std::getline(in, line)) {
+        ++line_no;
+        if (line.empty() || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, ',')) cells.push_back(c);
+        if (cells.size() != columns.size())
+            fail("row has " + std::to_string(cells.size()) + " values, header has " + std::to_string(columns.size()));
+        auto number = [&](int col) {
+            if (col < 0) return 0.0;
+            const std::string& text = cells[col];
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            while (end && (*end == ' ' || *end == '\r' || *end == '\t')) ++end;
+            if (end == text.c_str() || (end && *end != '\0') || !std::isfinite(v))
+                fail("column '" + columns[col] + "': '" + text + "' is not a finite number");
+            return v;
+        };
+        const Vec3 x{number(cx), number(cy), number(cz)};
+        const double r = number(cr);
+        if (!(r > 0.0)) fail("radius must be > 0 m");
+        std::uint16_t mat = default_material;
+        if (cm >= 0) {
+            std::string name = cells[cm];
+            name.erase(std::remove_if(name.begin(), name.end(), [](unsigned char ch) { return std::isspace(ch); }), name.end());
+            mat = material_index(material_names, name);
+            if (mat >= material_names.size()) fail("unknown material '" + name + "'");
+        }
+        system.add_sphere(x, Vec3{number(cvx), number(cvy), number(cvz)}, Vec3{}, r, mat);
+        ++added;
+    }
+    if (added == 0) fail("particle file has a header but no particles");
+    return added;
+}
+
+BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const BuildOptions& options) {
+    BuiltScene built;
+    System& system = sim.dem;
+    for (const MaterialDef& m : scene.materials) {
+        system.materials.push_back(Material{m.name, m.density, m.youngs_modulus, m.poisson_ratio});
+        built.material_names.push_back(m.name);
+    }
+    const std::size_t nm = system.materials.size();
+    // Pairs the scene does not define never meet (the loader checks that every
+    // pair that can meet is defined); they get neutral values.
+    std::vector<InteractionDef> defs(nm * nm);
+    for (const InteractionDefScene& d : scene.interactions) {
+        InteractionDef def;
+        def.normal = d.law == LawKind::LinearSpring ? NormalLaw::LinearSpring : NormalLaw::HertzMindlin;
+        def.restitution = d.restitution;
+        def.friction = d.friction;
+        def.rolling_friction = d.rolling_friction;
+        def.characteristic_velocity = d.characteristic_velocity.value_or(estimate_impact_speed(scene));
+        const std::uint16_t a = material_index(built.material_names, d.material_a);
+        const std::uint16_t b = material_index(built.material_names, d.material_b);
+        defs[a * nm + b] = def;
+        defs[b * nm + a] = def;
+    }
+    system.table = InteractionTable(system.materials, defs);
+    system.gravity = scene.gravity;
+    system.domain = Domain{scene.domain_min, scene.domain_max};
+    system.neighbor.sort_every = scene.sort_every;
+
+    std::vector<std::uint16_t> wall_materials;
+    for (const WallDef& w : scene.walls) {
+        Wall wall;
+        switch (w.kind) {
+            case WallKind::Plane: wall = Wall::plane(w.name, w.point, unit_or_zero(w.normal)); break;
+            case WallKind::Box: wall = Wall::box(w.name, w.min, w.max); break;
+            case WallKind::Cylinder:
+                wall = Wall::cylinder(w.name, w.center, unit_or_zero(w.axis), w.radius, w.length, w.caps);
+                break;
+        }
+        wall.material = material_index(built.material_names, w.material);
+        wall.motion.velocity = w.motion.velocity;
+        wall.motion.angular_velocity = w.motion.rotation_speed * unit_or_zero(w.motion.rotation_axis);
+        wall.motion.rotation_point = w.motion.rotation_point;
+        wall.set_time(0.0);
+        system.walls.push_back(wall);
+        if (std::find(wall_materials.begin(), wall_materials.end(), wall.material) == wall_materials.end())
+            wall_materials.push_back(wall.material);
+    }
+
+    // Particle sources, in file order, each with its own random stream so
+    // adding a source does not reshuffle the others.
+    std::vector<SpeciesExtent> species;
+    for (std::size_t k = 0; k < scene.particles.size(); ++k) {
+        const ParticleSourceDef& s = scene.particles[k];
+        const std::uint16_t mat = material_index(built.material_names, s.material);
+        const std::uint64_t seed = scene.seed * 0x9E3779B97F4A7C15ULL + k;
+        const std::size_t first = system.particles.size();
+        switch (s.kind) {
+            case SourceKind::Fill: {
+                FillRequest req;
+                req.region = to_engine(s.region);
+                req.size = to_engine(s.radius);
+                req.material = mat;
+                req.velocity = s.velocity;
+                req.count = s.count;
+                req.solid_fraction = s.solid_fraction;
+                Rng rng(seed);
+                try {
+                    fill_region(system, req, rng);
+                } catch (const std::runtime_error& e) {
+                    SourceLocation where = s.where;
+                    where.key_path += ".fill";
+                    throw BuildError(where, e.what());
+                }
+                break;
+            }
+            case SourceKind::Stream: {
+                StreamRequest req;
+                req.region = to_engine(s.region);
+                req.size = to_engine(s.radius);
+                req.material = mat;
+                req.velocity = s.velocity;
+                req.mass_rate = s.mass_rate;
+                req.start = s.start;
+                req.stop = s.stop;
+                built.streams.push_back(std::make_shared<StreamInserter>(req, seed));
+                break;
+            }
+            case SourceKind::File:
+                read_particle_csv(s.file, system, built.material_names, mat, s.where);
+                break;
+        }
+        if (s.kind != SourceKind::File || system.particles.size() > first)
+            species.push_back(SpeciesExtent{mat, smallest_radius(s, system, first)});
+    }
+    // File sources may carry several materials: one species per material seen.
+    for (std::size_t p = 0; p < system.particles.size(); ++p) {
+        const std::uint16_t m = system.particles.material[p];
+        auto it = std::find_if(species.begin(), species.end(), [&](const SpeciesExtent& e) { return e.material == m; });
+        if (it == species.end()) species.push_back(SpeciesExtent{m, system.particles.radius[p]});
+        else it->min_radius = std::min(it->min_radius, system.particles.radius[p]);
+    }
+    if (!built.streams.empty()) {
+        auto streams = built.streams;
+        system.before_step = [streams](System& s) {
+            for (const auto& stream : streams) (*stream)(s);
+        };
+    }
+
+    double r_min = std::numeric_limits<double>::infinity();
+    for (const SpeciesExtent& e : species) r_min = std::min(r_min, e.min_radius);
+    system.neighbor.skin = scene.skin.value_or(0.5 * r_min);
+
+    built.estimate = estimate_time_step(system.materials, system.table, species, wall_materials,
+                                        estimate_impact_speed(scene));
+    built.dt_auto = !scene.dt.has_value();
+    if (scene.dt) {
+        system.dt = *scene.dt;
+        if (system.dt > built.estimate.limit && !options.allow_large_dt) {
+            std::ostringstream msg;
+            msg << "dt = " << system.dt << " s is above the stable limit " << built.estimate.limit
+                << " s (the smaller of the Rayleigh time " << built.estimate.rayleigh
+                << " s and 1/10 of the shortest contact time " << built.estimate.contact_time << " s, "
+                << built.estimate.contact_pair << "); use dt: auto (" << built.estimate.recommended
+                << " s) or a smaller value, or pass --allow-large-dt if you know what you are doing";
+            SourceLocation where = scene.dt_where;
+            if (where.file.empty()) where.file = scene.path;
+            if (where.key_path.empty()) where.key_path = "time.dt";
+            throw BuildError(where, msg.str());
+        }
+    } else {
+        system.dt = built.estimate.recommended;
+    }
+    system.initialize();
+    return built;
+}
+
+}  // namespace grist::scene

@@ -1,0 +1,317 @@
+// The run loop behind `grist run` and the dry run behind `grist check`.
+// Outputs are written atomically; SIGINT/SIGTERM stop the loop at the end of
+// the current step and leave a valid, clearly marked ("interrupted") set of
+// files; a non-finite particle state stops the run with its id, step and time.
+#include "runner.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "build_system.hpp"
+#include "output.hpp"
+#include "scene_loader.hpp"
+
+#ifndef GRIST_VERSION
+#define GRIST_VERSION "0.0.0"
+#endif
+
+namespace grist::scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string format_seconds(double s) {
+    char buf[64];
+    if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
+    else if (s < 7200) std::snprintf(buf, sizeof buf, "%.1f min", s / 60.0);
+    else std::snprintf(buf, sizeof buf, "%.1f h", s / 3600.0);
+    return buf;
+}
+
+// Loads, validates and builds; prints every problem and returns false on
+// failure.
+bool prepare(const std::string& scene_path, const RunOptions& options, Scene& scene,
+             coupling::Simulation& sim, BuiltScene& built) {
+    try {
+        scene = load_scene(scene_path, options.overrides);
+        built = build_simulation(scene, sim, BuildOptions{options.allow_large_dt});
+    } catch (const SceneError& e) {
+        std::cerr << e.what();
+        if (!std::string(e.what()).ends_with("\n")) std::cerr << "\n";
+        std::cerr << "grist: " << e.diagnostics.size() << " problem(s) in " << scene_path
+                  << "; nothing was run\n";
+        return false;
+    } catch (const BuildError& e) {
+        std::cerr << e.what() << "\ngrist: cannot set up " << scene_path << "; nothing was run\n";
+        return false;
+    }
+    return true;
+}
+
+void print_time_step_report(const Scene& scene, const coupling::Simulation& sim, const BuiltScene& built) {
+    const TimeStepEstimate& e = built.estimate;
+    const System& s = sim.dem;
+    std::printf("scene          %s (%s)\n", scene.name.c_str(), scene.path.c_str());
+    std::printf("particles      %zu at start", s.particles.size());
+    if (!built.streams.empty()) std::printf(" (+ %zu stream source(s))", built.streams.size());
+    std::printf("\nwalls          %zu\n", s.walls.size());
+    std::printf("Rayleigh time  %.4g s\n", e.rayleigh);
+    std::printf("contact time   %.4g s (Hertz at %.3g m/s impact; shortest pair %s)\n", e.contact_time,
+                e.impact_speed, e.contact_pair.c_str());
+    std::printf("dt             %.4g s (%s) = %.3f x Rayleigh, 1/%.1f of the contact time\n", s.dt,
+                built.dt_auto ? "auto" : "given", s.dt / e.rayleigh, e.contact_time / s.dt);
+    std::printf("dt limit       %.4g s (recommended %.4g s)\n", e.limit, e.recommended);
+    std::printf("skin           %.4g m\n", s.neighbor.skin);
+}
+
+void remove_previous_outputs(const fs::path& dir) {
+    std::error_code ec;
+    for (const char* name : {"summary.json", "particles.pvd", "series.csv", "walls.csv",
+                             "kinetic_energy.png", "final_particles.csv"})
+        fs::remove(dir / name, ec);
+    fs::remove_all(dir / "particles", ec);
+}
+
+}  // namespace
+
+int check_scene(const std::string& scene_path, const RunOptions& options) {
+    Scene scene;
+    coupling::Simulation sim;
+    BuiltScene built;
+    if (!prepare(scene_path, options, scene, sim, built)) return kExitBadInput;
+    if (options.threads > 0) omp_set_num_threads(options.threads);
+    print_time_step_report(scene, sim, built);
+    const double steps = std::ceil(scene.duration / sim.dem.dt - 1e-9);
+    // Cost: time a short trial of the real scene.
+    const int trial = 50;
+    const std::size_t n0 = sim.dem.particles.size();
+    const auto t0 = Clock::now();
+    double particle_steps = 0;
+    for (int k = 0; k < trial; ++k) {
+        particle_steps += static_cast<double>(sim.dem.particles.size());
+        if (!sim.step()) break;
+    }
+    const double elapsed = seconds_since(t0);
+    const double per_step = elapsed / trial;
+    std::printf("steps          %.0f over %.4g s simulated\n", steps, scene.duration);
+    std::printf("cost           %.3g particle-steps at start; a %d-step trial ran at %.3g particle-steps/s "
+                "on %d thread(s): about %s for the run\n",
+                steps * static_cast<double>(n0), trial, particle_steps / std::max(elapsed, 1e-12),
+                omp_get_max_threads(), format_seconds(per_step * steps).c_str());
+    std::printf("scene is valid\n");
+    return kExitOk;
+}
+
+int run_scene(const std::string& scene_path, const RunOptions& options) {
+    Scene scene;
+    coupling::Simulation sim;
+    BuiltScene built;
+    if (options.threads > 0) omp_set_num_threads(options.threads);
+    const auto setup_start = Clock::now();
+    if (!prepare(scene_path, options, scene, sim, built)) return kExitBadInput;
+    System& dem = sim.dem;
+
+    const fs::path out = options.out_dir.empty() ? fs::path("out") / fs::path(scene_path).stem()
+                                                 : fs::path(options.out_dir);
+    try {
+        fs::create_directories(out / "particles");
+    } catch (const std::exception& e) {
+        std::cerr << "grist: cannot create output folder " << out << ": " << e.what() << "\n";
+        return kExitFailure;
+    }
+    remove_previous_outputs(out);
+    fs::create_directories(out / "particles");
+
+    const int threads = omp_get_max_threads();
+    const double duration = scene.duration;
+    const std::uint64_t total_steps =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(duration / dem.dt - 1e-9)));
+    const double frame_every = scene.output.every;
+    const double log_every = scene.output.log_every > 0 ? scene.output.log_every : duration / 200.0;
+
+    output::JsonObject running;
+    running.set("status", std::string("running"));
+    running.set("scene", scene.path);
+    output::write_json(out / "summary.json", running);
+
+    output::PvdSeries pvd(out / "particles.pvd");
+    output::TimeSeriesCsv series(out / "series.csv", {"time", "particles", "kinetic_energy",
+                                                      "contacts", "max_overlap_over_radius"});
+    std::vector<std::string> wall_columns{"time"};
+    for (const Wall& w : dem.walls)
+        for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"}) wall_columns.push_back(w.name + c);
+    output::TimeSeriesCsv wall_series(out / "walls.csv", wall_columns);
+
+    int frame = 0;
+    double last_frame_time = -1.0;
+    auto write_frame = [&]() {
+        char name[64];
+        std::snprintf(name, sizeof name, "particles/particles_%06d.vtp", frame++);
+        output::write_particles_vtp(out / name, dem.particles, dem.time);
+        pvd.add(dem.time, name);
+        last_frame_time = dem.time;
+    };
+    double last_log_time = -1.0;
+    auto log_row = [&]() {
+        last_log_time = dem.time;
+        series.add_row({dem.time, static_cast<double>(dem.particles.size()), dem.kinetic_energy(),
+                        static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
+                        dem.current_max_overlap_ratio()});
+        std::vector<double> row{dem.time};
+        for (const Wall& w : dem.walls)
+            for (double v : {w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z}) row.push_back(v);
+        wall_series.add_row(row);
+    };
+
+    g_stop_signal = 0;
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+    const bool tty = !options.quiet && isatty(fileno(stderr));
+    std::string failure;
+    try {
+        write_frame();
+        log_row();
+        series.flush();
+        wall_series.flush();
+    } catch (const std::exception& e) {
+        std::cerr << "grist: cannot write outputs in " << out << ": " << e.what() << "\n";
+        return kExitFailure;
+    }
+    const double setup_seconds = seconds_since(setup_start);
+
+    double loop_seconds = 0.0, particle_steps = 0.0;
+    double next_log = log_every, next_frame = frame_every > 0 ? frame_every : 1e300;
+    const auto wall_start = Clock::now();
+    auto last_report = Clock::now();
+    std::uint64_t done = 0;
+    const double eps = 1e-9 * dem.dt;
+    try {
+        for (; done < total_steps && !g_stop_signal; ++done) {
+            const std::size_t n = dem.particles.size();
+            const auto t0 = Clock::now();
+            const bool ok = sim.step();
+            loop_seconds += seconds_since(t0);
+            particle_steps += static_cast<double>(n);
+            if (!ok) {
+                const NonFiniteReport& r = *dem.nonfinite();
+                std::ostringstream msg;
+                msg << "non-finite " << r.field << " of particle id " << r.id << " at step " << r.step
+                    << " (t = " << r.time << " s); the time step may be too large for the contact "
+                       "stiffness, or two particles started overlapping deeply";
+                failure = msg.str();
+                ++done;
+                break;
+            }
+            if (dem.time >= next_log - eps) {
+                log_row();
+                next_log += log_every;
+                if (seconds_since(last_report) > 1.0) series.flush(), wall_series.flush();
+            }
+            if (dem.time >= next_frame - eps) {
+                write_frame();
+                next_frame += frame_every;
+            }
+            const double since = seconds_since(last_report);
+            if ((tty && since > 0.25) || (!options.quiet && !tty && since > 10.0)) {
+                last_report = Clock::now();
+                const double frac = static_cast<double>(done + 1) / static_cast<double>(total_steps);
+                const double elapsed = seconds_since(wall_start);
+                const double eta = elapsed * (1.0 - frac) / std::max(frac, 1e-12);
+                const double rate = particle_steps / std::max(loop_seconds, 1e-12);
+                if (tty) {
+                    const int width = 30, filled = static_cast<int>(frac * width);
+                    std::fprintf(stderr, "\r[%s%s] %5.1f%%  t = %.4g / %.4g s  ETA %s  %.3g particle-steps/s   ",
+                                 std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
+                                 100.0 * frac, dem.time, duration, format_seconds(eta).c_str(), rate);
+                } else {
+                    std::fprintf(stderr, "grist: %5.1f%%  t = %.4g / %.4g s  ETA %s  %.3g particle-steps/s\n",
+                                 100.0 * frac, dem.time, duration, format_seconds(eta).c_str(), rate);
+                }
+                std::fflush(stderr);
+            }
+        }
+        if (tty) std::fprintf(stderr, "\n");
+        const std::string status = !failure.empty() ? "failed" : (g_stop_signal ? "interrupted" : "completed");
+        if (failure.empty()) {
+            if (dem.time > last_frame_time) write_frame();
+            if (last_log_time < dem.time) log_row();
+            output::write_particles_csv(out / "final_particles.csv", dem.particles, built.material_names);
+        }
+        series.flush();
+        wall_series.flush();
+        std::string plot_error;
+        bool plotted = false;
+        if (scene.output.plot && failure.empty()) {
+            plotted = output::plot_time_series_png(out / "series.csv", out / "kinetic_energy.png",
+                                                   scene.name + ": kinetic energy of the particles",
+                                                   "time", {"kinetic_energy"}, "kinetic energy (J)", &plot_error);
+            if (!plotted) std::cerr << "grist: warning: no plot written: " << plot_error << "\n";
+        }
+
+        output::JsonObject summary;
+        summary.set("status", status);
+        if (!failure.empty()) summary.set("error", failure);
+        summary.set("scene", scene.path);
+        summary.set("name", scene.name);
+        summary.set("grist_version", std::string(GRIST_VERSION));
+        summary.set("steps", static_cast<std::uint64_t>(done));
+        summary.set("steps_planned", static_cast<std::uint64_t>(total_steps));
+        summary.set("time_simulated", dem.time);
+        summary.set("dt", dem.dt);
+        summary.set("dt_auto", built.dt_auto);
+        summary.set("dt_rayleigh", built.estimate.rayleigh);
+        summary.set("contact_time", built.estimate.contact_time);
+        summary.set("particles", static_cast<std::uint64_t>(dem.particles.size()));
+        summary.set("particles_removed", static_cast<std::uint64_t>(dem.removed_count()));
+        summary.set("threads", static_cast<std::int64_t>(threads));
+        summary.set("wall_seconds", loop_seconds);
+        summary.set("setup_seconds", setup_seconds);
+        summary.set("total_wall_seconds", seconds_since(setup_start));
+        summary.set("particle_steps_per_second", particle_steps / std::max(loop_seconds, 1e-12));
+        summary.set("max_overlap_over_radius", dem.max_overlap_ratio());
+        summary.set("kinetic_energy_final", dem.kinetic_energy());
+        summary.set("neighbor_rebuilds", static_cast<std::uint64_t>(dem.rebuild_count()));
+        summary.set("frames", static_cast<std::int64_t>(frame));
+        output::write_json(out / "summary.json", summary);
+
+        if (!failure.empty()) {
+            std::cerr << "grist: error: " << failure << "\n"
+                      << "grist: run stopped; partial results in " << out.string() << " (summary.json status \"failed\")\n";
+            return kExitFailure;
+        }
+        if (!options.quiet) {
+            std::printf("%s: %llu steps, %zu particles, %.3g particle-steps/s on %d thread(s), loop %.3g s\n",
+                        status.c_str(), static_cast<unsigned long long>(done), dem.particles.size(),
+                        particle_steps / std::max(loop_seconds, 1e-12), threads, loop_seconds);
+            std::printf("outputs in %s: particles.pvd (ParaView), series.csv, walls.csv, summary.json%s\n",
+                        out.string().c_str(), plotted ? ", kinetic_energy.png" : "");
+        }
+        if (g_stop_signal) {
+            std::cerr << "grist: interrupted at t = " << dem.time << " s; outputs are valid up to there\n";
+            return kExitInterrupted;
+        }
+    } catch (const std::exception& e) {
+        std::cerr << "grist: error while writing outputs in " << out << ": " << e.what() << "\n";
+        return kExitFailure;
+    }
+    return kExitOk;
+}
+
+}  // namespace grist::scene

@@ -1,0 +1,25 @@
+# Layering check (ctest "layering"): dependencies point one way,
+# geometry -> engine -> coupling -> scenes. Only geometry/ may include FCL,
+# libccd or assimp; only coupling/ may include Bullet; no layer includes a
+# header of a layer above it.
+set(layers geometry engine coupling scenes)
+set(forbidden_geometry "<btBullet|<Bullet|<LinearMath|\"(system|particles|contact_laws|simulation|rigid_world|scene_loader|runner|output)\\.hpp\"")
+set(forbidden_engine "<fcl/|<ccd/|<assimp/|<btBullet|<Bullet|<LinearMath|\"(simulation|rigid_world|scene_loader|runner|output|build_system)\\.hpp\"")
+set(forbidden_coupling "<fcl/|<ccd/|<assimp/|\"(scene_loader|runner|output|build_system)\\.hpp\"")
+set(forbidden_scenes "<fcl/|<ccd/|<assimp/|<btBullet|<Bullet|<LinearMath")
+set(failures "")
+foreach(layer ${layers})
+  file(GLOB_RECURSE sources ${ROOT}/${layer}/*.cpp ${ROOT}/${layer}/*.hpp)
+  foreach(src ${sources})
+    file(STRINGS ${src} includes REGEX "^[ \t]*#[ \t]*include")
+    foreach(line ${includes})
+      if(line MATCHES "${forbidden_${layer}}")
+        string(APPEND failures "${src}: ${line}\n")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+if(failures)
+  message(FATAL_ERROR "layering violations:\n${failures}")
+endif()
+message(STATUS "layering OK")

@@ -1,0 +1,188 @@
+// Single force evaluations against the worked checks of force-laws.md:
+// Hertz-Mindlin (6.1.8, validation 8.4), the EDEM linear-spring example
+// (6.11, validation 8.6), CDT rolling (6.1.3), pair mixing (section 2) and
+// the time-step formulas (section 4, validation 8.15). Tolerance 1e-6
+// relative (force-laws.md section 8: "pure-function tests 1e-6 relative").
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "contact_laws.hpp"
+#include "test_support.hpp"
+#include "timestep.hpp"
+
+namespace grist {
+namespace {
+
+constexpr double kRel = 1e-6;
+
+void expect_rel(double actual, double expected, double rel = kRel) {
+    EXPECT_NEAR(actual, expected, std::fabs(expected) * rel) << "expected " << expected;
+}
+
+// Chung & Ooi glass, force-laws.md 6.1.8.
+struct GlassPair {
+    Material glass{"glass", 2800.0, 4.8e10, 0.20};
+    InteractionTable table;
+    GlassPair() {
+        InteractionDef d;
+        d.restitution = 0.5;
+        d.friction = 0.35;
+        table = InteractionTable({glass}, {d});
+    }
+};
+
+TEST(HertzMindlin, WorkedCheck_6_1_8) {
+    GlassPair pair;
+    const PairParams& p = pair.table.get(0, 0);
+    expect_rel(p.e_star, 2.5e10);
+    expect_rel(p.g_star, 5.555556e9);
+    expect_rel(p.beta, -0.215454, 5e-6);  // the source gives 6 digits
+
+    const double R = 0.010, delta = 1.0e-5;
+    const double m = testing::sphere_mass(R, 2800.0);
+    expect_rel(m, 1.172861e-2);
+    ContactGeometry g{};
+    g.normal = {1, 0, 0};
+    g.overlap = delta;
+    g.contact_velocity = {0.1, 0.05, 0.0};
+    g.r_eff = R / 2;
+    g.m_eff = m / 2;
+    g.lever_i = g.lever_j = R - delta / 2;
+    g.radius_i = g.radius_j = R;
+    Vec3 xi{0, 2.0e-6, 0};  // history after the advance step: evaluate with dt = 0
+    const ContactResult r = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 0.0, {}, xi);
+    expect_rel(r.normal_force, 84.60791);
+    expect_rel(r.force_i.x, -84.60791);
+    expect_rel(r.force_i.y, -24.62429);
+    EXPECT_EQ(r.force_i.z, 0.0);
+    expect_rel(r.torque_i.z, -0.2461198);
+    EXPECT_EQ(r.torque_i.x, 0.0);
+    // Sticking: below mu_s F_n = 29.61277 N, so the spring is not rescaled.
+    EXPECT_EQ(xi.y, 2.0e-6);
+
+    // Mirrored call (swap i and j): F_j = -F_i and the torque on j matches.
+    ContactGeometry gj = g;
+    gj.normal = {-1, 0, 0};
+    gj.contact_velocity = -g.contact_velocity;
+    Vec3 xj{0, -2.0e-6, 0};
+    const ContactResult rj = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, gj, 0.0, {}, xj);
+    expect_rel(rj.force_i.x, -r.force_i.x);
+    expect_rel(rj.force_i.y, -r.force_i.y);
+    expect_rel(rj.torque_i.z, r.torque_j.z);
+    expect_rel(r.torque_j.z, r.torque_i.z);  // equal spheres: T_j = T_i = cross(r, F_t)
+}
+
+TEST(HertzMindlin, CoulombLimitKeepsSpringConsistent) {
+    // force-laws.md 6.1.4 step 4: |F_t| = mu F_n and xi = -(F_t + c_t v_t)/S_t.
+    GlassPair pair;
+    const PairParams& p = pair.table.get(0, 0);
+    const double R = 0.010, delta = 1.0e-5, m = testing::sphere_mass(R, 2800.0);
+    ContactGeometry g{};
+    g.normal = {1, 0, 0};
+    g.overlap = delta;
+    g.contact_velocity = {0.0, 0.3, 0.0};
+    g.r_eff = R / 2;
+    g.m_eff = m / 2;
+    g.lever_i = g.lever_j = R - delta / 2;
+    Vec3 xi{0, 1.0e-5, 0};
+    const ContactResult r = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 1e-6, {}, xi);
+    const double ft = std::hypot(r.force_i.y, r.force_i.z);
+    expect_rel(ft, 0.35 * r.normal_force);
+    const double s_t = 8.0 * p.g_star * std::sqrt(g.r_eff * delta);
+    const double c_t = p.hm_damping * std::sqrt(s_t * g.m_eff);
+    expect_rel(xi.y, -(r.force_i.y + c_t * 0.3) / s_t);
+}
+
+TEST(HertzMindlin, HistoryRotatedOntoNewTangentPlaneKeepsLength) {
+    // force-laws.md 6.1.4 step 1 (rotate and rescale, section 7).
+    GlassPair pair;
+    const PairParams& p = pair.table.get(0, 0);
+    ContactGeometry g{};
+    g.normal = unit_or_zero(Vec3{1, 0.1, 0});
+    g.overlap = 1e-6;
+    g.contact_velocity = {};
+    g.r_eff = 5e-3;
+    g.m_eff = 5e-3;
+    g.lever_i = g.lever_j = 0.01;
+    Vec3 xi{0, 1e-8, 0};
+    ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 1e-6, {}, xi);
+    EXPECT_NEAR(dot(xi, g.normal), 0.0, 1e-22);
+    expect_rel(norm(xi), 1e-8, 1e-12);
+}
+
+TEST(LinearSpring, EdemExample_6_11) {
+    // m = 7.63e-3 kg, R = 9 mm, E = 2.6e8 Pa, V = 3 m/s, e = 0.5.
+    const double m_eff = 7.63e-3 / 2, r_eff = 4.5e-3;
+    struct Row { double nu, e_star, k, c, tc_undamped, tc_damped; };
+    for (const Row& row : {Row{0.25, 1.386667e8, 2.015733e5, 11.94945, 4.321959e-4, 4.425905e-4},
+                           Row{0.30, 1.428571e8, 2.064320e5, 12.09260, 4.270794e-4, 4.373510e-4}}) {
+        Material mat{"m", 2000.0, 2.6e8, row.nu};
+        InteractionDef d;
+        d.normal = NormalLaw::LinearSpring;
+        d.restitution = 0.5;
+        d.characteristic_velocity = 3.0;
+        const InteractionTable table({mat}, {d});
+        const PairParams& p = table.get(0, 0);
+        expect_rel(p.e_star, row.e_star);
+        const LinearCoefficients lin = linear_coefficients(p, r_eff, m_eff);
+        expect_rel(lin.stiffness, row.k);
+        expect_rel(lin.damping, row.c);
+        expect_rel(std::numbers::pi * std::sqrt(m_eff / lin.stiffness), row.tc_undamped);
+        expect_rel(linear_contact_time(m_eff, lin.stiffness, 0.5), row.tc_damped);
+        if (row.nu == 0.25) {
+            // Peak elastic overlap V sqrt(m*/k) equals the Hertz value 4.1272e-4 m.
+            expect_rel(3.0 * std::sqrt(m_eff / lin.stiffness), 4.1272e-4, 1e-4);
+            expect_rel(hertz_peak_overlap(m_eff, r_eff, p.e_star, 3.0), 3.0 * std::sqrt(m_eff / lin.stiffness), 1e-12);
+        }
+        // The law itself: F_n = k delta + c delta_dot, k_t = k.
+        ContactGeometry g{};
+        g.normal = {0, 0, 1};
+        g.overlap = 1e-4;
+        g.contact_velocity = {0.2, 0, 0.5};
+        g.r_eff = r_eff;
+        g.m_eff = m_eff;
+        g.lever_i = g.lever_j = 9e-3;
+        Vec3 xi{};
+        const ContactResult r = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>::apply(p, g, 1e-6, lin, xi);
+        expect_rel(r.normal_force, lin.stiffness * 1e-4 + lin.damping * 0.5);
+        expect_rel(r.force_i.x, -lin.stiffness * 0.2e-6 - lin.damping * 0.2);
+    }
+}
+
+TEST(CdtRolling, EdemStandardTorque) {
+    // force-laws.md 6.1.3: tau_i = -mu_r F_n R_i unit(omega_i), elastic F_n.
+    Material mat{"m", 2500.0, 1e8, 0.25};
+    InteractionDef d;
+    d.restitution = 1.0;  // no damping, so F_n is elastic
+    d.rolling_friction = 0.01;
+    const InteractionTable table({mat}, {d});
+    const PairParams& p = table.get(0, 0);
+    ContactGeometry g{};
+    g.normal = {1, 0, 0};
+    g.overlap = 1e-5;
+    g.r_eff = 2.5e-3;
+    g.m_eff = 1e-3;
+    g.lever_i = g.lever_j = 5e-3;
+    g.radius_i = g.radius_j = 5e-3;
+    g.spin_i = {0, 0, 10};
+    g.spin_j = {0, 3, 0};
+    Vec3 xi{};
+    const ContactResult r = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>::apply(p, g, 0.0, {}, xi);
+    const double f_el = (4.0 / 3.0) * p.e_star * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
+    expect_rel(r.normal_force, f_el);
+    expect_rel(r.torque_i.z, -0.01 * f_el * 5e-3);
+    expect_rel(r.torque_j.y, -0.01 * f_el * 5e-3);
+    EXPECT_EQ(r.torque_i.x, 0.0);
+}
+
+TEST(TimeStep, RayleighAndHertz_8_15_and_8_1) {
+    // Glass of 8.1: G = 2.0e10 Pa, R = 0.01 m, rho = 2800: dt_R = 1.292840e-5 s.
+    expect_rel(rayleigh_time(0.01, 2800.0, 2.0e10, 0.20), 1.292840e-5);
+    // 8.1: delta_max = 2.741127e-4 m; t_c (2.87 formula) = 4.036385e-5 s.
+    expect_rel(hertz_peak_overlap(5.864306e-3, 5e-3, 2.5e10, 20.0), 2.741127e-4);
+    expect_rel(hertz_contact_time(5.864306e-3, 5e-3, 2.5e10, 20.0), 4.036385e-5);
+}
+
+}  // namespace
+}  // namespace grist
