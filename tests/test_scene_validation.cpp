@@ -142,7 +142,7 @@ std::string dump(const std::vector<Diagnostic>& diags) {
     return out;
 }
 
-class SceneTest : public ::testing::Test {
+class SceneValidation : public ::testing::Test {
   protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -188,7 +188,7 @@ class SceneTest : public ::testing::Test {
 
 // ------------------------------------------------------------ valid scenes
 
-TEST_F(SceneTest, FullSceneLoadsIntoTheStructs) {
+TEST_F(SceneValidation, FullSceneLoadsIntoTheStructs) {
     const Scene s = load(kFullScene);
     EXPECT_EQ(s.format_version, 1);
     EXPECT_EQ(s.name, "drum test");
@@ -306,7 +306,7 @@ TEST_F(SceneTest, FullSceneLoadsIntoTheStructs) {
     EXPECT_FALSE(s.output.plot);
 }
 
-TEST_F(SceneTest, MinimalSceneGetsTheDefaults) {
+TEST_F(SceneValidation, MinimalSceneGetsTheDefaults) {
     const Scene s = load(kMinimalScene);
     EXPECT_EQ(s.name, "scene");  // the file stem
     EXPECT_EQ(s.seed, 1u);
@@ -332,7 +332,7 @@ TEST_F(SceneTest, MinimalSceneGetsTheDefaults) {
 }
 
 // The complete example of docs/scene-format.md is a valid scene.
-TEST_F(SceneTest, DocumentedExampleLoads) {
+TEST_F(SceneValidation, DocumentedExampleLoads) {
     std::ifstream doc(std::string(GRIST_SOURCE_DIR) + "/docs/scene-format.md");
     ASSERT_TRUE(doc) << "docs/scene-format.md not found";
     const std::string text((std::istreambuf_iterator<char>(doc)), std::istreambuf_iterator<char>());
@@ -352,7 +352,7 @@ TEST_F(SceneTest, DocumentedExampleLoads) {
     EXPECT_EQ(s.particles[1].kind, grist::scene::SourceKind::File);
 }
 
-TEST_F(SceneTest, DtAutoAndOtherDistributions) {
+TEST_F(SceneValidation, DtAutoAndOtherDistributions) {
     std::string text =
         replaced(kMinimalScene, "time: {duration: 1}", "time: {duration: 1, dt: auto}");
     text = replaced(text, "radius: 1.0e-3",
@@ -384,9 +384,9 @@ struct BadCase {
     std::size_t count = 1;     // diagnostics expected in all
 };
 
-class BadValue : public SceneTest, public ::testing::WithParamInterface<BadCase> {};
+class SceneBadValue : public SceneValidation, public ::testing::WithParamInterface<BadCase> {};
 
-TEST_P(BadValue, IsReportedAtItsLine) {
+TEST_P(SceneBadValue, IsReportedAtItsLine) {
     const BadCase& c = GetParam();
     const std::string text = replaced(kFullScene, c.from, c.to);
     const auto diags = errors(text);
@@ -590,14 +590,14 @@ const BadCase kBadCases[] = {
      "needs exactly one of 'fill', 'stream' or 'file'", "  - material: glass\n    velocity"},
 };
 
-INSTANTIATE_TEST_SUITE_P(Scene, BadValue, ::testing::ValuesIn(kBadCases),
+INSTANTIATE_TEST_SUITE_P(Scene, SceneBadValue, ::testing::ValuesIn(kBadCases),
                          [](const ::testing::TestParamInfo<BadCase>& p) {
                              return std::string(p.param.name);
                          });
 
 // ------------------------------------------------------- whole-file cases
 
-TEST_F(SceneTest, SyntaxErrorIsOneDiagnosticAtItsLine) {
+TEST_F(SceneValidation, SyntaxErrorIsOneDiagnosticAtItsLine) {
     const std::string text =
         replaced(kFullScene, "gravity: [0, 0, -9.81]", "gravity: [0, 0, -9.81");
     const auto diags = errors(text);
@@ -613,7 +613,7 @@ TEST_F(SceneTest, SyntaxErrorIsOneDiagnosticAtItsLine) {
     EXPECT_GT(tab[0].where.column, 0);
 }
 
-TEST_F(SceneTest, EmptyOrNonMapFileIsRefused) {
+TEST_F(SceneValidation, EmptyOrNonMapFileIsRefused) {
     auto diags = errors("");
     ASSERT_EQ(diags.size(), 1u);
     EXPECT_NE(diags[0].message.find("the scene file is empty"), std::string::npos);
@@ -622,7 +622,7 @@ TEST_F(SceneTest, EmptyOrNonMapFileIsRefused) {
     EXPECT_NE(diags[0].message.find("expected the scene to be a map"), std::string::npos);
 }
 
-TEST_F(SceneTest, MapWhereAListBelongs) {
+TEST_F(SceneValidation, MapWhereAListBelongs) {
     const std::string text = replaced(kMinimalScene, "interactions:\n  - materials: [sand, sand]\n",
                                       "interactions:\n  materials: [sand, sand]\n");
     const auto diags = errors(text);
@@ -634,7 +634,7 @@ TEST_F(SceneTest, MapWhereAListBelongs) {
     EXPECT_NE(diags[0].message.find("got a map"), std::string::npos) << diags[0].message;
 }
 
-TEST_F(SceneTest, MissingSceneFileIsRefused) {
+TEST_F(SceneValidation, MissingSceneFileIsRefused) {
     const std::string path = (dir_ / "nowhere.yaml").string();
     try {
         grist::scene::load_scene(path);
@@ -647,7 +647,7 @@ TEST_F(SceneTest, MissingSceneFileIsRefused) {
     }
 }
 
-TEST_F(SceneTest, MissingRequiredSectionsAtRoot) {
+TEST_F(SceneValidation, MissingRequiredSectionsAtRoot) {
     const auto diags = errors("grist: 1\n");
     // domain, time, materials, particles, interactions
     ASSERT_EQ(diags.size(), 5u) << dump(diags);
@@ -660,7 +660,7 @@ TEST_F(SceneTest, MissingRequiredSectionsAtRoot) {
     }
 }
 
-TEST_F(SceneTest, ColumnsPointAtTheValue) {
+TEST_F(SceneValidation, ColumnsPointAtTheValue) {
     const std::string text =
         replaced(kFullScene, "rotation: {axis: [0, 1, 0], point: [0, 0.01, 0], speed: 3.14}",
                  "rotation: {axis: [0, 1, 0], point: [0, 0.01, 0], speed: fast}");
@@ -674,7 +674,7 @@ TEST_F(SceneTest, ColumnsPointAtTheValue) {
                   ":44:63: walls[0].motion.rotation.speed: expected a number (rad/s), got 'fast'");
 }
 
-TEST_F(SceneTest, MissingInteractionPairs) {
+TEST_F(SceneValidation, MissingInteractionPairs) {
     // Drop glass-glass; steel-glass stays defined as [steel, glass] (order does not matter).
     std::string text =
         replaced(kFullScene,
@@ -725,7 +725,7 @@ TEST_F(SceneTest, MissingInteractionPairs) {
         << diags[0].message;
 }
 
-TEST_F(SceneTest, DuplicateNames) {
+TEST_F(SceneValidation, DuplicateNames) {
     std::string text = replaced(kFullScene, "  - name: bin", "  - name: drum");
     auto diags = errors(text);
     ASSERT_EQ(diags.size(), 1u) << dump(diags);
@@ -774,7 +774,7 @@ TEST_F(SceneTest, DuplicateNames) {
         << diags[0].message;
 }
 
-TEST_F(SceneTest, EveryProblemIsReportedAtOnce) {
+TEST_F(SceneValidation, EveryProblemIsReportedAtOnce) {
     std::string text = kFullScene;
     text = replaced(text, "seed: 7", "seed: lucky");                     // line 3
     text = replaced(text, "  dt: 1.0e-6", "  dt: -1");                   // line 8
@@ -810,7 +810,7 @@ TEST_F(SceneTest, EveryProblemIsReportedAtOnce) {
 
 // ------------------------------------------------------------- overrides
 
-TEST_F(SceneTest, OverridesAreApplied) {
+TEST_F(SceneValidation, OverridesAreApplied) {
     const Scene s =
         load(kFullScene, {"time.dt=auto", "gravity=[0, 0, -1]", "walls.drum.radius=0.07",
                           "walls[1].normal=[1, 0, 0]", "particles.beads.fill.count=42",
@@ -836,7 +836,7 @@ TEST_F(SceneTest, OverridesAreApplied) {
     EXPECT_EQ(m.particles[0].radius.kind, grist::scene::DistributionKind::Uniform);
 }
 
-TEST_F(SceneTest, OverriddenValuesAreValidatedAndNameSet) {
+TEST_F(SceneValidation, OverriddenValuesAreValidatedAndNameSet) {
     const auto diags =
         errors(kFullScene, {"time.dt=-1", "neighbor.skn=1", "walls.drum.radius=abc"});
     ASSERT_EQ(diags.size(), 3u) << dump(diags);
@@ -852,7 +852,7 @@ TEST_F(SceneTest, OverriddenValuesAreValidatedAndNameSet) {
     EXPECT_NE(diags[2].message.find("got 'abc'"), std::string::npos);
 }
 
-TEST_F(SceneTest, BadOverridesAreDiagnosed) {
+TEST_F(SceneValidation, BadOverridesAreDiagnosed) {
     const auto diags =
         errors(kFullScene,
                {"time.duration", "walls[7].radius=1", "walls.tub.radius=1", "walls[x].radius=1",
@@ -884,7 +884,7 @@ TEST_F(SceneTest, BadOverridesAreDiagnosed) {
               "--set time.dt: dt -5 must be > 0 (s), or 'auto'");
 }
 
-TEST(FormatDiagnostic, Layout) {
+TEST(SceneDiagnosticFormat, Layout) {
     grist::scene::Diagnostic d{{"a/b.yaml", 3, 7, "walls[0].radius"}, "radius 0 must be > 0 (m)"};
     EXPECT_EQ(grist::scene::format_diagnostic(d),
               "a/b.yaml:3:7: walls[0].radius: radius 0 must be > 0 (m)");
