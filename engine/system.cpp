@@ -107,15 +107,20 @@ bool System::step() {
     const bool have_ref = reference_position_.size() == n;
     // Kick (half step) and drift; track the largest displacement since the
     // last rebuild for the skin criterion.
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : bad)
     for (std::size_t p = 0; p < n; ++p) {
         v[p] += (half * im[p]) * f[p];
         w[p] += (half * ii[p]) * t[p];
         x[p] += dt * v[p];
+        bad |= !all_finite(x[p]);
         if (have_ref) max_d2 = std::max(max_d2, norm2(x[p] - xr[p]));
     }
     time += dt;
     ++step_count;
+    // Checked before the rebuild, which would otherwise drop a NaN position
+    // as "outside the domain".
+    if (bad) return report_nonfinite();
     for (Wall& wall : walls) wall.set_time(time);
 
     const double skin = neighbor.skin;
@@ -139,24 +144,20 @@ bool System::step() {
     t = P.torque.data();
     im = P.inv_mass.data();
     ii = P.inv_inertia.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) reduction(| : bad)
     for (std::size_t p = 0; p < m; ++p) {
         v[p] += (half * im[p]) * f[p];
         w[p] += (half * ii[p]) * t[p];
+        bad |= !(all_finite(v[p]) && all_finite(w[p]));
     }
-    return check_finite();
+    // The finiteness flags ride along the integration loops; only a bad step
+    // pays for the scan that names the particle.
+    return bad ? report_nonfinite() : true;
 }
 
-bool System::check_finite() {
+bool System::report_nonfinite() {
     const ParticleStore& P = particles;
-    const std::size_t n = P.size();
-    int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad)
-    for (std::size_t p = 0; p < n; ++p)
-        bad |= !(all_finite(P.position[p]) && all_finite(P.velocity[p]) &&
-                 all_finite(P.angular_velocity[p]));
-    if (!bad) return true;
-    for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t p = 0; p < P.size(); ++p) {
         const char* field = !all_finite(P.position[p])   ? "position"
                             : !all_finite(P.velocity[p]) ? "velocity"
                             : !all_finite(P.angular_velocity[p]) ? "angular_velocity"

@@ -100,7 +100,7 @@ private:
     void compute_forces(double history_dt);
     void gather_forces();
     void accumulate_wall_loads();
-    bool check_finite();
+    bool report_nonfinite();
     double domain_reach() const;
 
     PairContacts pairs_;

@@ -178,6 +178,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
     // Pairs the scene does not define never meet (the loader checks that every
     // pair that can meet is defined); they get neutral values.
     std::vector<InteractionDef> defs(nm * nm);
+    std::vector<char> defined(nm * nm, 0);
     for (const InteractionDefScene& d : scene.interactions) {
         InteractionDef def;
         def.normal = d.law == LawKind::LinearSpring ? NormalLaw::LinearSpring : NormalLaw::HertzMindlin;
@@ -189,6 +190,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         const std::uint16_t b = material_index(built.material_names, d.material_b);
         defs[a * nm + b] = def;
         defs[b * nm + a] = def;
+        defined[a * nm + b] = defined[b * nm + a] = 1;
     }
     system.table = InteractionTable(system.materials, defs);
     system.gravity = scene.gravity;
@@ -254,9 +256,28 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
                 built.streams.push_back(std::make_shared<StreamInserter>(req, seed));
                 break;
             }
-            case SourceKind::File:
+            case SourceKind::File: {
                 read_particle_csv(s.file, system, built.material_names, mat, s.where);
+                // A particle file may name materials of its own: every pair
+                // they can form must be defined (the loader checked the rest).
+                std::vector<char> seen(nm, 0);
+                for (std::size_t p = first; p < system.particles.size(); ++p) seen[system.particles.material[p]] = 1;
+                for (std::size_t m = 0; m < nm; ++m) {
+                    if (!seen[m]) continue;
+                    auto require = [&](std::size_t other, const char* what) {
+                        if (defined[m * nm + other]) return;
+                        throw BuildError(s.where, "particle file '" + s.file + "' uses material '" + built.material_names[m] +
+                                                      "', which has no interaction with " + what + " '" +
+                                                      built.material_names[other] + "'; add it under interactions");
+                    };
+                    for (const ParticleSourceDef& other : scene.particles)
+                        require(material_index(built.material_names, other.material), "particle material");
+                    for (std::uint16_t w : wall_materials) require(w, "wall material");
+                    for (std::size_t o = 0; o < nm; ++o)
+                        if (seen[o]) require(o, "particle material");
+                }
                 break;
+            }
         }
         if (s.kind != SourceKind::File || system.particles.size() > first)
             species.push_back(SpeciesExtent{mat, smallest_radius(s, system, first)});

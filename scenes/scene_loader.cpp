@@ -587,8 +587,10 @@ void Loader::read_time(const Val& v, Scene& s) {
             const auto x = number(*d, "'auto' or a number > 0 (s)");
             if (x && !(*x > 0.0))
                 error_at(*d, "dt " + d->node.Scalar() + " must be > 0 (s), or 'auto'");
-            else if (x)
+            else if (x) {
                 s.dt = *x;
+                s.dt_where = location(value_mark(*d), d->path);
+            }
         }
     }
     if (auto d = m.get("characteristic_velocity"))
