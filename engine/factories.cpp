@@ -244,7 +244,8 @@ void StreamInserter::operator()(System& system) {
     const double density = system.materials[request_.material].density;
     due_mass_ += request_.mass_rate * system.dt;
     if (due_mass_ < density * sphere_volume(next_radius_)) return;
-    if (t - last_event_time_ < kStreamEventInterval) return;
+    // Events are spaced, except that the window's last step places what is due.
+    if (t - last_event_time_ < kStreamEventInterval && t + system.dt < request_.stop) return;
     last_event_time_ = t;
     PlacementGrid grid = grid_with_existing(system, request_.region, request_.size.largest());
     int failures = 0;
