@@ -9,4 +9,5 @@ target_compile_definitions(grist_scenes PRIVATE GRIST_VERSION="${PROJECT_VERSION
 
 add_executable(grist main.cpp)
 target_link_libraries(grist PRIVATE grist_scenes grist_warnings)
+target_compile_definitions(grist PRIVATE GRIST_VERSION="${PROJECT_VERSION}")
 set_target_properties(grist PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

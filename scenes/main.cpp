@@ -125,6 +125,9 @@ int main(int argc, char** argv) {
             options.allow_large_dt = true;
         } else if (a == "--quiet") {
             options.quiet = true;
+        } else if (a == "-h" || a == "--help") {
+            std::cout << kUsage;
+            return 0;
         } else if (a.rfind("-", 0) == 0) {
             std::string hint;
             for (const std::string& f : flags)

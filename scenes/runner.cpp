@@ -39,10 +39,29 @@ double seconds_since(Clock::time_point t0) {
 
 std::string format_seconds(double s) {
     char buf[64];
-    if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
+    if (s < 10) std::snprintf(buf, sizeof buf, "%.2g s", s);
+    else if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
     else if (s < 7200) std::snprintf(buf, sizeof buf, "%.1f min", s / 60.0);
     else std::snprintf(buf, sizeof buf, "%.1f h", s / 3600.0);
     return buf;
+}
+
+// Wall names become walls.csv column names and material names are written
+// into final_particles.csv: a comma, quote or line break in either would
+// corrupt those files, so such a scene is refused before anything runs.
+void check_output_names(const Scene& scene) {
+    std::vector<Diagnostic> problems;
+    auto check = [&](const std::string& name, const SourceLocation& where, const char* what) {
+        if (name.find_first_of(",\"\r\n") == std::string::npos) return;
+        SourceLocation at = where;
+        at.key_path += ".name";
+        problems.push_back({at, std::string(what) + " name '" + name +
+                                    "' cannot contain commas, quotes or line breaks (it is written into "
+                                    "CSV outputs)"});
+    };
+    for (const WallDef& w : scene.walls) check(w.name, w.where, "wall");
+    for (const MaterialDef& m : scene.materials) check(m.name, m.where, "material");
+    if (!problems.empty()) throw SceneError(std::move(problems));
 }
 
 // Loads, validates and builds; prints every problem and returns false on
@@ -51,6 +70,7 @@ bool prepare(const std::string& scene_path, const RunOptions& options, Scene& sc
              coupling::Simulation& sim, BuiltScene& built) {
     try {
         scene = load_scene(scene_path, options.overrides);
+        check_output_names(scene);
         built = build_simulation(scene, sim, BuildOptions{options.allow_large_dt});
     } catch (const SceneError& e) {
         std::cerr << e.what();
@@ -81,12 +101,32 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
     std::printf("skin           %.4g m\n", s.neighbor.skin);
 }
 
+// Also removes the temporary files a killed run (SIGKILL, power loss) may
+// have left next to them.
 void remove_previous_outputs(const fs::path& dir) {
     std::error_code ec;
-    for (const char* name : {"summary.json", "particles.pvd", "series.csv", "walls.csv",
-                             "kinetic_energy.png", "final_particles.csv"})
+    for (const std::string name : {"summary.json", "particles.pvd", "series.csv", "walls.csv",
+                                   "kinetic_energy.png", "final_particles.csv"})
+        for (const char* suffix : {"", ".tmp"}) fs::remove(dir / (name + suffix), ec);
+    for (const char* name : {"kinetic_energy.png.tmp.gp", "kinetic_energy.png.tmp.log"})
         fs::remove(dir / name, ec);
     fs::remove_all(dir / "particles", ec);
+}
+
+std::string nonfinite_message(const NonFiniteReport& r) {
+    std::ostringstream msg;
+    msg << "non-finite " << r.field << " of particle id " << r.id << " at step " << r.step
+        << " (t = " << r.time << " s); the time step may be too large for the contact "
+           "stiffness, or two particles started overlapping deeply";
+    return msg.str();
+}
+
+// Steps needed to cover `duration`; 0 when the count is not representable
+// (a time step so small that the run could never finish).
+std::uint64_t step_count_for(double duration, double dt) {
+    const double steps = std::ceil(duration / dt - 1e-9);
+    if (!(steps < 9.0e18)) return 0;
+    return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(steps));
 }
 
 }  // namespace
@@ -100,13 +140,23 @@ int check_scene(const std::string& scene_path, const RunOptions& options) {
     print_time_step_report(scene, sim, built);
     const double steps = std::ceil(scene.duration / sim.dem.dt - 1e-9);
     // Cost: time a short trial of the real scene.
-    const int trial = 50;
+    const int trial_steps = 50;
+    int trial = 0;
     const std::size_t n0 = sim.dem.particles.size();
     const auto t0 = Clock::now();
     double particle_steps = 0;
-    for (int k = 0; k < trial; ++k) {
+    bool finite = true;
+    while (trial < trial_steps && finite) {
         particle_steps += static_cast<double>(sim.dem.particles.size());
-        if (!sim.step()) break;
+        try {
+            finite = sim.step();
+        } catch (const std::exception& e) {
+            std::fflush(stdout);
+            std::cerr << "grist: error: the trial run failed: step " << trial + 1 << " failed: " << e.what()
+                      << "\n";
+            return kExitFailure;
+        }
+        ++trial;
     }
     const double elapsed = seconds_since(t0);
     const double per_step = elapsed / trial;
@@ -115,6 +165,12 @@ int check_scene(const std::string& scene_path, const RunOptions& options) {
                 "on %d thread(s): about %s for the run\n",
                 steps * static_cast<double>(n0), trial, particle_steps / std::max(elapsed, 1e-12),
                 omp_get_max_threads(), format_seconds(per_step * steps).c_str());
+    if (!finite) {
+        std::fflush(stdout);
+        std::cerr << "grist: error: the trial run failed: " << nonfinite_message(*sim.dem.nonfinite())
+                  << "\ngrist: `grist run` would stop there too\n";
+        return kExitFailure;
+    }
     std::printf("scene is valid\n");
     return kExitOk;
 }
@@ -127,6 +183,13 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     const auto setup_start = Clock::now();
     if (!prepare(scene_path, options, scene, sim, built)) return kExitBadInput;
     System& dem = sim.dem;
+    const double duration = scene.duration;
+    const std::uint64_t total_steps = step_count_for(duration, dem.dt);
+    if (total_steps == 0) {
+        std::cerr << "grist: " << scene_path << ": duration " << duration << " s at dt = " << dem.dt
+                  << " s needs more than 9e18 steps; nothing was run\n";
+        return kExitBadInput;
+    }
 
     const fs::path out = options.out_dir.empty() ? fs::path("out") / fs::path(scene_path).stem()
                                                  : fs::path(options.out_dir);
@@ -140,9 +203,6 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     fs::create_directories(out / "particles");
 
     const int threads = omp_get_max_threads();
-    const double duration = scene.duration;
-    const std::uint64_t total_steps =
-        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(duration / dem.dt - 1e-9)));
     const double frame_every = scene.output.every;
     const double log_every = scene.output.log_every > 0 ? scene.output.log_every : duration / 200.0;
 
@@ -200,29 +260,36 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     double next_log = log_every, next_frame = frame_every > 0 ? frame_every : 1e300;
     const auto wall_start = Clock::now();
     auto last_report = Clock::now();
+    auto last_flush = Clock::now();
     std::uint64_t done = 0;
     const double eps = 1e-9 * dem.dt;
     try {
         for (; done < total_steps && !g_stop_signal; ++done) {
             const std::size_t n = dem.particles.size();
             const auto t0 = Clock::now();
-            const bool ok = sim.step();
+            bool ok = false;
+            try {
+                ok = sim.step();
+            } catch (const std::exception& e) {
+                failure = "step " + std::to_string(done + 1) + " failed: " + e.what();
+                ++done;
+                break;
+            }
             loop_seconds += seconds_since(t0);
             particle_steps += static_cast<double>(n);
             if (!ok) {
-                const NonFiniteReport& r = *dem.nonfinite();
-                std::ostringstream msg;
-                msg << "non-finite " << r.field << " of particle id " << r.id << " at step " << r.step
-                    << " (t = " << r.time << " s); the time step may be too large for the contact "
-                       "stiffness, or two particles started overlapping deeply";
-                failure = msg.str();
+                failure = nonfinite_message(*dem.nonfinite());
                 ++done;
                 break;
             }
             if (dem.time >= next_log - eps) {
                 log_row();
                 next_log += log_every;
-                if (seconds_since(last_report) > 1.0) series.flush(), wall_series.flush();
+                if (seconds_since(last_flush) > 1.0) {
+                    series.flush();
+                    wall_series.flush();
+                    last_flush = Clock::now();
+                }
             }
             if (dem.time >= next_frame - eps) {
                 write_frame();
