@@ -94,5 +94,17 @@ timed_grist_run() {
         || bench_die "grist ran $steps steps instead of $TIMED_STEPS (check time.duration / time.dt)"
 }
 
+# Warns when other processes keep the CPUs busy (sampled over one second of
+# /proc/stat), since timings are then not comparable with a quiet machine.
+warn_if_busy() {
+    local busy
+    busy=$( { head -n 1 /proc/stat; sleep 1; head -n 1 /proc/stat; } | awk '
+        { idle[NR] = $5 + $6; total[NR] = 0; for (i = 2; i <= NF; i++) total[NR] += $i }
+        END { dt = total[2] - total[1]; if (dt > 0) printf "%d", 100 * (1 - (idle[2] - idle[1]) / dt); else print 0 }')
+    if (( busy > 15 )); then
+        bench_log "warning: the CPUs are ${busy} % busy with other work; timings will be noisy and low"
+    fi
+}
+
 # Particle-steps per second from a step count, particle count and seconds.
 rate() { awk -v s="$1" -v n="$2" -v t="$3" 'BEGIN { printf "%.3g", s * n / t }'; }

@@ -225,14 +225,13 @@ void System::rebuild(bool resort) {
     std::array<int, 3> dims{};
     const double cell_limit = 2.0 * static_cast<double>(n) + 64.0;
     for (;;) {
+        // Count in double first: a far-flung particle must not overflow int.
         double total = 1.0;
-        for (int a = 0; a < 3; ++a) {
-            dims[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1;
-            total *= dims[a];
-        }
+        for (int a = 0; a < 3; ++a) total *= std::floor((hi[a] - lo[a]) / cell) + 1.0;
         if (total <= cell_limit) break;
         cell *= 1.26;
     }
+    for (int a = 0; a < 3; ++a) dims[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1;
     const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
     auto cell_of = [&](const Vec3& x) {
         std::size_t c = 0;

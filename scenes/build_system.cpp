@@ -279,6 +279,10 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
                 break;
             }
         }
+        for (std::size_t p = first; p < system.particles.size(); ++p)
+            if (!(system.particles.mass[p] > 0.0) || !std::isfinite(system.particles.inv_inertia[p]))
+                throw BuildError(s.where, "a particle of radius " + std::to_string(system.particles.radius[p]) +
+                                              " m has no representable mass or inertia; radii must be physical");
         if (s.kind != SourceKind::File || system.particles.size() > first)
             species.push_back(SpeciesExtent{mat, smallest_radius(s, system, first)});
     }

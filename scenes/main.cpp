@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <unistd.h>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -70,7 +71,20 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+// OpenMP threads that spin while they wait make a run 10-30x slower when the
+// cores are shared with anything else (measured: rotating drum, 2 threads on
+// a loaded 2-core machine, 5.6e5 vs 1.5e7 particle-steps/s). libgomp reads
+// its wait policy once, at load, so grist re-executes itself once with
+// OMP_WAIT_POLICY=passive unless the user chose a policy; on an idle machine
+// passive costs about 8 % (docs/performance.md).
+static void choose_wait_policy(char** argv) {
+    if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
+    if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+    execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
+}
+
 int main(int argc, char** argv) {
+    choose_wait_policy(argv);
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) {
         std::cout << kUsage;
