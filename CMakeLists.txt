@@ -19,6 +19,8 @@ option(GRIST_BUILD_TESTS "Build the GoogleTest suite" ON)
 add_library(grist_warnings INTERFACE)
 target_compile_options(grist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
+# sqrt() without the errno branch: Grist never reads errno.
+target_compile_options(grist_warnings INTERFACE -fno-math-errno)
 if(GRIST_WERROR)
   target_compile_options(grist_warnings INTERFACE -Werror)
 endif()

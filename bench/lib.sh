@@ -1,7 +1,8 @@
 # Shared by bench/dense_bed and bench/vs_liggghts (sourced, not run): locating
 # the repository, building grist when it is missing, the cached settle stage,
 # the timed Grist run and reading numbers out of summary.json.
-# Callers run with set -euo pipefail.
+# Callers run with set -euo pipefail; command substitutions keep -e too.
+shopt -s inherit_errexit
 
 BENCH_REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BENCH_DIR="$BENCH_REPO/bench"
@@ -92,6 +93,7 @@ timed_grist_run() {
     steps=$(json_value "$out/summary.json" steps)
     [[ "$steps" == "$TIMED_STEPS" ]] \
         || bench_die "grist ran $steps steps instead of $TIMED_STEPS (check time.duration / time.dt)"
+    bench_log "  loop $(awk -v s="$(json_value "$out/summary.json" wall_seconds)" 'BEGIN { printf "%.3f", s }') s"
 }
 
 # Warns when other processes keep the CPUs busy (sampled over one second of
@@ -105,6 +107,26 @@ warn_if_busy() {
         bench_log "warning: the CPUs are ${busy} % busy with other work; timings will be noisy and low"
     fi
 }
+
+# Parses the options both benchmarks take into settle_mode and repeats.
+parse_bench_options() {
+    local usage="usage: $(basename "$0") [--resettle] [--repeat N]"
+    settle_mode=
+    repeats=1
+    while [[ $# -gt 0 ]]; do
+        case "$1" in
+            --resettle) settle_mode=force; shift ;;
+            --repeat)
+                [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || { echo "$usage" >&2; exit 2; }
+                repeats=$2; shift 2 ;;
+            -h|--help) echo "$usage"; exit 0 ;;
+            *) echo "$usage" >&2; exit 2 ;;
+        esac
+    done
+}
+
+# The smaller of two numbers (an empty first argument counts as +infinity).
+min_of() { awk -v a="$1" -v b="$2" 'BEGIN { print (a == "" || b + 0 < a + 0) ? b : a }'; }
 
 # Particle-steps per second from a step count, particle count and seconds.
 rate() { awk -v s="$1" -v n="$2" -v t="$3" 'BEGIN { printf "%.3g", s * n / t }'; }

@@ -5,7 +5,7 @@
 # or two thread counts, simulated the same physics.
 #
 #   awk -v density=2500 -f particle_stats.awk final_particles.csv
-#   -> particles=24389 mean_z=0.0349 max_z=0.0712 ke_translational=2.1e-07
+#   -> particles=24757 mean_z=0.0305858 max_z=0.0617577 ke_translational=3.037e-07
 BEGIN { FS = ","; pi = 3.14159265358979323846; if (density == "") density = 2500 }
 NR == 1 { for (c = 1; c <= NF; c++) col[$c] = c; next }
 NF > 0 {

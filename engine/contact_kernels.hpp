@@ -5,6 +5,8 @@
 #pragma once
 
 #include <algorithm>
+#include <omp.h>
+
 #include <cmath>
 #include <vector>
 
@@ -23,8 +25,14 @@ struct KernelContext {
 };
 
 // Particle-particle batch [begin, end). Returns the largest delta / R_min.
-template <class Law>
-double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin, std::uint32_t end) {
+// kScatter (one thread only): add each contact straight into the particles'
+// force and torque in pair order instead of writing slots for the gather.
+// Each particle then receives the same terms in the same order as the gather
+// would give it (its rows list its slots in increasing order), so both paths
+// are bitwise identical; the serial one saves the slot traffic.
+template <class Law, bool kScatter>
+double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin, std::uint32_t end,
+                  Vec3* force, Vec3* torque) {
     const ParticleStore& P = ctx.particles;
     const Vec3* x = P.position.data();
     const Vec3* v = P.velocity.data();
@@ -35,19 +43,39 @@ double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
     const double dt = ctx.history_dt;
+    std::uint32_t* touching = C.touching.data();
     double ratio = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : ratio)
-    for (std::uint32_t k = begin; k < end; ++k) {
+    // Two passes over each thread's own contiguous chunk: first compact the
+    // pairs that touch (branch-free), then run the law over them only, so the
+    // force pass carries no hard-to-predict "in contact?" branch. Chunks and
+    // the order inside them are fixed, so the result is thread-independent.
+#pragma omp parallel reduction(max : ratio) if (!kScatter)
+    {
+        const std::uint32_t nt = static_cast<std::uint32_t>(omp_get_num_threads());
+        const std::uint32_t tid = static_cast<std::uint32_t>(omp_get_thread_num());
+        const std::uint64_t span = end - begin;
+        const std::uint32_t lo = begin + static_cast<std::uint32_t>(span * tid / nt);
+        const std::uint32_t hi = begin + static_cast<std::uint32_t>(span * (tid + 1) / nt);
+        std::uint32_t count = lo;
+        for (std::uint32_t k = lo; k < hi; ++k) {
+            const std::uint32_t i = C.i[k], j = C.j[k];
+            const double rsum = rad[i] + rad[j];
+            const bool touch = norm2(x[j] - x[i]) < rsum * rsum;
+            touching[count] = k;
+            count += touch;
+            if constexpr (!kScatter) {
+                if (!touch) C.force_i[k] = C.torque_i[k] = C.torque_j[k] = Vec3{};
+            }
+            C.overlap[k] = 0.0;
+            const double keep = touch ? 1.0 : 0.0;
+            C.xi[k] *= keep;  // a contact that ended forgets its spring
+        }
+        for (std::uint32_t m = lo; m < count; ++m) {
+        const std::uint32_t k = touching[m];
         const std::uint32_t i = C.i[k], j = C.j[k];
         const Vec3 d = x[j] - x[i];
         const double rsum = rad[i] + rad[j];
         const double dist2 = norm2(d);
-        if (dist2 >= rsum * rsum) {
-            C.xi[k] = Vec3{};
-            C.force_i[k] = C.torque_i[k] = C.torque_j[k] = Vec3{};
-            C.overlap[k] = 0.0;
-            continue;
-        }
         const double dist = std::sqrt(dist2);
         const Vec3 n = dist > 0.0 ? (1.0 / dist) * d : Vec3{1, 0, 0};
         ContactGeometry g;
@@ -67,11 +95,19 @@ double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = C.lin[k - C.linear_base];
         const ContactResult r = Law::apply(pp, g, dt, lin, C.xi[k]);
-        C.force_i[k] = r.force_i;
-        C.torque_i[k] = r.torque_i;
-        C.torque_j[k] = r.torque_j;
+        if constexpr (kScatter) {
+            force[i] += r.force_i;
+            force[j] -= r.force_i;
+            torque[i] += r.torque_i;
+            torque[j] += r.torque_j;
+        } else {
+            C.force_i[k] = r.force_i;
+            C.torque_i[k] = r.torque_i;
+            C.torque_j[k] = r.torque_j;
+        }
         C.overlap[k] = g.overlap;
         ratio = std::max(ratio, g.overlap / std::min(rad[i], rad[j]));
+        }
     }
     return ratio;
 }
@@ -131,13 +167,21 @@ using HertzMindlinCdtLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
 using LinearSpringLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
 using LinearSpringCdtLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
 
+// `force`/`torque` non-null selects the serial scatter path.
+template <class Law>
+double pair_batch_any(const KernelContext& ctx, PairContacts& C, std::uint32_t b, std::uint32_t e,
+                      Vec3* force, Vec3* torque) {
+    return force ? pair_batch<Law, true>(ctx, C, b, e, force, torque)
+                 : pair_batch<Law, false>(ctx, C, b, e, nullptr, nullptr);
+}
+
 inline double dispatch_pair_batch(LawId law, const KernelContext& ctx, PairContacts& C,
-                                  std::uint32_t b, std::uint32_t e) {
+                                  std::uint32_t b, std::uint32_t e, Vec3* force, Vec3* torque) {
     switch (law) {
-        case LawId::HertzMindlin: return pair_batch<HertzMindlinLaw>(ctx, C, b, e);
-        case LawId::HertzMindlinCdt: return pair_batch<HertzMindlinCdtLaw>(ctx, C, b, e);
-        case LawId::LinearSpring: return pair_batch<LinearSpringLaw>(ctx, C, b, e);
-        case LawId::LinearSpringCdt: return pair_batch<LinearSpringCdtLaw>(ctx, C, b, e);
+        case LawId::HertzMindlin: return pair_batch_any<HertzMindlinLaw>(ctx, C, b, e, force, torque);
+        case LawId::HertzMindlinCdt: return pair_batch_any<HertzMindlinCdtLaw>(ctx, C, b, e, force, torque);
+        case LawId::LinearSpring: return pair_batch_any<LinearSpringLaw>(ctx, C, b, e, force, torque);
+        case LawId::LinearSpringCdt: return pair_batch_any<LinearSpringCdtLaw>(ctx, C, b, e, force, torque);
     }
     return 0.0;
 }

@@ -81,8 +81,9 @@ struct NormalSlot<NormalLaw::HertzMindlin> {
         const double a = std::sqrt(r_eff * overlap);  // Hertz contact radius
         const double s_n = 2.0 * p.e_star * a;
         const double s_t = 8.0 * p.g_star * a;
-        return {(2.0 / 3.0) * s_n * overlap, p.hm_damping * std::sqrt(s_n * m_eff), s_t,
-                p.hm_damping * std::sqrt(s_t * m_eff)};
+        // c_t = c_n sqrt(S_t / S_n): one square root fewer per contact.
+        const double c_n = p.hm_damping * std::sqrt(s_n * m_eff);
+        return {(2.0 / 3.0) * s_n * overlap, c_n, s_t, c_n * p.hm_stiffness_ratio_sqrt};
     }
 };
 
@@ -115,10 +116,15 @@ struct ContactLaw {
         // tangent plane and restore its length (frame indifference, as LAMMPS).
         const double xi_n = dot(xi, n);
         if (xi_n != 0.0) {
-            const double old2 = norm2(xi);
             xi -= xi_n * n;
             const double new2 = norm2(xi);
-            if (new2 > 0.0) xi *= std::sqrt(old2 / new2);
+            if (new2 > 0.0) {
+                // |xi_old|/|xi_new| = sqrt(1 + q), q = xi_n^2/|xi_new|^2; the plane turns
+                // little per step, so q is tiny and a 3-term series is exact to
+                // round-off (error < q^3/16 < 1e-16 for q < 1e-5).
+                const double q = xi_n * xi_n / new2;
+                xi *= q < 1e-5 ? 1.0 + q * (0.5 - 0.125 * q) : std::sqrt(1.0 + q);
+            }
         }
         // steps 2-4: advance, trial force, Coulomb limit on spring + damping.
         xi += dt * v_t;

@@ -36,6 +36,7 @@ struct PairContacts {
     // Per-contact results of the last force evaluation.
     std::vector<Vec3> force_i, torque_i, torque_j;
     std::vector<double> overlap;  // > 0 in contact, else 0
+    std::vector<std::uint32_t> touching;  // scratch of the force pass, one per pair
     // Gather rows: entry = (slot << 1) | (particle is j ? 1 : 0).
     ParticleRows rows;
 

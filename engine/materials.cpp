@@ -54,6 +54,7 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             p.g_star = equivalent_shear_modulus(materials[a], materials[b]);
             p.beta = restitution_beta(d.restitution);
             p.hm_damping = -2.0 * std::sqrt(5.0 / 6.0) * p.beta;
+            p.hm_stiffness_ratio_sqrt = std::sqrt(4.0 * p.g_star / p.e_star);
             p.friction = d.friction;
             p.rolling_friction = d.rolling_friction;
             p.characteristic_velocity = d.characteristic_velocity;

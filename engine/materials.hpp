@@ -45,6 +45,7 @@ struct PairParams {
     double g_star = 0.0;       // Pa, equivalent shear modulus
     double beta = 0.0;         // ln e / sqrt(ln^2 e + pi^2), <= 0
     double hm_damping = 0.0;   // -2 sqrt(5/6) beta: c = hm_damping sqrt(S m*)
+    double hm_stiffness_ratio_sqrt = 0.0;  // sqrt(S_t / S_n) = sqrt(4 G* / E*), so c_t = c_n sqrt(S_t/S_n)
     double friction = 0.0;
     double rolling_friction = 0.0;
     double characteristic_velocity = 1.0;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 #include "contact_kernels.hpp"
 
 namespace grist {
@@ -345,6 +347,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     pairs_.torque_i.assign(total, Vec3{});
     pairs_.torque_j.assign(total, Vec3{});
     pairs_.overlap.assign(total, 0.0);
+    pairs_.touching.resize(total);
 
     // Linear-spring constants depend only on the pair: computed here, once.
     const auto lin_lo = pairs_.law_begin[static_cast<int>(LawId::LinearSpring)];
@@ -425,20 +428,40 @@ void System::build_wall_contacts() {
 
 void System::compute_forces(double history_dt) {
     const KernelContext ctx{particles, table, walls, history_dt};
+    // One thread: contacts add straight into the particles (bitwise the same
+    // as the slot-and-gather path, see pair_batch); several: slots + gather.
+    const bool scatter = omp_get_max_threads() == 1;
+    ParticleStore& P = particles;
+    if (scatter)
+        for (std::size_t p = 0; p < P.size(); ++p) {
+            P.force[p] = P.mass[p] * gravity;
+            P.torque[p] = Vec3{};
+        }
+    Vec3* force = scatter ? P.force.data() : nullptr;
+    Vec3* torque = scatter ? P.torque.data() : nullptr;
     double ratio = 0.0;
-    for (int l = 0; l < kLawCount; ++l) {
-        const LawId law = static_cast<LawId>(l);
+    for (int l = 0; l < kLawCount; ++l)
         if (pairs_.law_begin[l] < pairs_.law_begin[l + 1])
-            ratio = std::max(ratio, dispatch_pair_batch(law, ctx, pairs_, pairs_.law_begin[l],
-                                                         pairs_.law_begin[l + 1]));
+            ratio = std::max(ratio, dispatch_pair_batch(static_cast<LawId>(l), ctx, pairs_, pairs_.law_begin[l],
+                                                         pairs_.law_begin[l + 1], force, torque));
+    for (int l = 0; l < kLawCount; ++l)
         if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
-            ratio = std::max(ratio, dispatch_wall_batch(law, ctx, wall_contacts_,
+            ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
                                                          wall_contacts_.law_begin[l],
                                                          wall_contacts_.law_begin[l + 1]));
-    }
     current_overlap_ratio_ = ratio;
     max_overlap_ratio_ = std::max(max_overlap_ratio_, ratio);
-    gather_forces();
+    if (scatter) {
+        // Wall contacts after all pairs, in slot order: the gather's order.
+        const WallContacts& W = wall_contacts_;
+        for (std::size_t p = 0; p < P.size(); ++p)
+            for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
+                P.force[p] += W.force[W.rows.entry[r]];
+                P.torque[p] += W.torque[W.rows.entry[r]];
+            }
+    } else {
+        gather_forces();
+    }
     accumulate_wall_loads();
 }
 

@@ -6,7 +6,9 @@ target_compile_definitions(grist_tests PRIVATE
   GRIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GRIST_BINARY="$<TARGET_FILE:grist>")
 add_dependencies(grist_tests grist)
 include(GoogleTest)
-gtest_discover_tests(grist_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# Passive OpenMP waiting: spinning threads make the 2-thread tests crawl when
+# ctest -j2 runs two of them on two cores (see scenes/main.cpp).
+gtest_discover_tests(grist_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=passive)
 
 # Layering: only geometry/ includes FCL, libccd or assimp; only coupling/
 # includes Bullet; lower layers never include upper ones.
