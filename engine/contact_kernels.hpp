@@ -1,12 +1,10 @@
 // Batch kernels: the geometry stage of particle-particle and particle-wall
 // contacts followed by one statically chosen ContactLaw, looped over a batch
 // of contacts that share the law. The switch on the law happens once per
-// batch (dispatch_*), never per contact.
+// batch or range (dispatch_*), never per contact.
 #pragma once
 
 #include <algorithm>
-#include <omp.h>
-
 #include <cmath>
 #include <vector>
 
@@ -24,14 +22,14 @@ struct KernelContext {
     double history_dt;  // dt of the tangential increment (0 = evaluate without advancing)
 };
 
-// Particle-particle batch [begin, end). Returns the largest delta / R_min.
-// kScatter (one thread only): add each contact straight into the particles'
-// force and torque in pair order instead of writing slots for the gather.
-// Each particle then receives the same terms in the same order as the gather
-// would give it (its rows list its slots in increasing order), so both paths
-// are bitwise identical; the serial one saves the slot traffic.
-template <class Law, bool kScatter>
-double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin, std::uint32_t end,
+// Particle-particle contacts of the index range [lo, hi), run by one thread,
+// added straight into the particles' force and torque. The caller guarantees
+// that no other thread touches the same particles meanwhile (layer phases,
+// see System::compute_forces). Two passes: first compact the pairs that
+// touch (branch-free), then run the law over them only, so the force pass
+// carries no hard-to-predict "in contact?" branch. Returns max delta / R_min.
+template <class Law>
+double pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi,
                   Vec3* force, Vec3* torque) {
     const ParticleStore& P = ctx.particles;
     const Vec3* x = P.position.data();
@@ -45,32 +43,18 @@ double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin
     const double dt = ctx.history_dt;
     std::uint32_t* touching = C.touching.data();
     double ratio = 0.0;
-    // Two passes over each thread's own contiguous chunk: first compact the
-    // pairs that touch (branch-free), then run the law over them only, so the
-    // force pass carries no hard-to-predict "in contact?" branch. Chunks and
-    // the order inside them are fixed, so the result is thread-independent.
-#pragma omp parallel reduction(max : ratio) if (!kScatter)
-    {
-        const std::uint32_t nt = static_cast<std::uint32_t>(omp_get_num_threads());
-        const std::uint32_t tid = static_cast<std::uint32_t>(omp_get_thread_num());
-        const std::uint64_t span = end - begin;
-        const std::uint32_t lo = begin + static_cast<std::uint32_t>(span * tid / nt);
-        const std::uint32_t hi = begin + static_cast<std::uint32_t>(span * (tid + 1) / nt);
-        std::uint32_t count = lo;
-        for (std::uint32_t k = lo; k < hi; ++k) {
-            const std::uint32_t i = C.i[k], j = C.j[k];
-            const double rsum = rad[i] + rad[j];
-            const bool touch = norm2(x[j] - x[i]) < rsum * rsum;
-            touching[count] = k;
-            count += touch;
-            if constexpr (!kScatter) {
-                if (!touch) C.force_i[k] = C.torque_i[k] = C.torque_j[k] = Vec3{};
-            }
-            C.overlap[k] = 0.0;
-            const double keep = touch ? 1.0 : 0.0;
-            C.xi[k] *= keep;  // a contact that ended forgets its spring
-        }
-        for (std::uint32_t m = lo; m < count; ++m) {
+    std::uint32_t count = lo;
+    for (std::uint32_t k = lo; k < hi; ++k) {
+        const std::uint32_t i = C.i[k], j = C.j[k];
+        const double rsum = rad[i] + rad[j];
+        const bool touch = norm2(x[j] - x[i]) < rsum * rsum;
+        touching[count] = k;
+        count += touch;
+        C.overlap[k] = 0.0;
+        const double keep = touch ? 1.0 : 0.0;
+        C.xi[k] *= keep;  // a contact that ended forgets its spring
+    }
+    for (std::uint32_t m = lo; m < count; ++m) {
         const std::uint32_t k = touching[m];
         const std::uint32_t i = C.i[k], j = C.j[k];
         const Vec3 d = x[j] - x[i];
@@ -95,19 +79,12 @@ double pair_batch(const KernelContext& ctx, PairContacts& C, std::uint32_t begin
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = C.lin[k - C.linear_base];
         const ContactResult r = Law::apply(pp, g, dt, lin, C.xi[k]);
-        if constexpr (kScatter) {
-            force[i] += r.force_i;
-            force[j] -= r.force_i;
-            torque[i] += r.torque_i;
-            torque[j] += r.torque_j;
-        } else {
-            C.force_i[k] = r.force_i;
-            C.torque_i[k] = r.torque_i;
-            C.torque_j[k] = r.torque_j;
-        }
+        force[i] += r.force_i;
+        force[j] -= r.force_i;
+        torque[i] += r.torque_i;
+        torque[j] += r.torque_j;
         C.overlap[k] = g.overlap;
         ratio = std::max(ratio, g.overlap / std::min(rad[i], rad[j]));
-        }
     }
     return ratio;
 }
@@ -167,21 +144,13 @@ using HertzMindlinCdtLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
 using LinearSpringLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
 using LinearSpringCdtLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
 
-// `force`/`torque` non-null selects the serial scatter path.
-template <class Law>
-double pair_batch_any(const KernelContext& ctx, PairContacts& C, std::uint32_t b, std::uint32_t e,
-                      Vec3* force, Vec3* torque) {
-    return force ? pair_batch<Law, true>(ctx, C, b, e, force, torque)
-                 : pair_batch<Law, false>(ctx, C, b, e, nullptr, nullptr);
-}
-
-inline double dispatch_pair_batch(LawId law, const KernelContext& ctx, PairContacts& C,
-                                  std::uint32_t b, std::uint32_t e, Vec3* force, Vec3* torque) {
+inline double dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C,
+                                  std::uint32_t lo, std::uint32_t hi, Vec3* force, Vec3* torque) {
     switch (law) {
-        case LawId::HertzMindlin: return pair_batch_any<HertzMindlinLaw>(ctx, C, b, e, force, torque);
-        case LawId::HertzMindlinCdt: return pair_batch_any<HertzMindlinCdtLaw>(ctx, C, b, e, force, torque);
-        case LawId::LinearSpring: return pair_batch_any<LinearSpringLaw>(ctx, C, b, e, force, torque);
-        case LawId::LinearSpringCdt: return pair_batch_any<LinearSpringCdtLaw>(ctx, C, b, e, force, torque);
+        case LawId::HertzMindlin: return pair_range<HertzMindlinLaw>(ctx, C, lo, hi, force, torque);
+        case LawId::HertzMindlinCdt: return pair_range<HertzMindlinCdtLaw>(ctx, C, lo, hi, force, torque);
+        case LawId::LinearSpring: return pair_range<LinearSpringLaw>(ctx, C, lo, hi, force, torque);
+        case LawId::LinearSpringCdt: return pair_range<LinearSpringCdtLaw>(ctx, C, lo, hi, force, torque);
     }
     return 0.0;
 }

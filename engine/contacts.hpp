@@ -1,8 +1,8 @@
 // Contact lists: the Verlet candidate pairs and particle-wall candidates with
 // their per-contact history, grouped into contiguous batches by contact law so
-// each batch runs one templated kernel. Forces are written to per-contact
-// slots and gathered per particle in a fixed order, which makes the result
-// independent of the thread count (bitwise).
+// each batch runs one templated kernel. Every particle receives its contact
+// forces in an order fixed by the lists alone, so the result is independent
+// of the thread count (bitwise).
 #pragma once
 
 #include <array>
@@ -33,12 +33,15 @@ struct PairContacts {
     std::vector<LinearCoefficients> lin;   // linear-law batches only, offset by linear_base
     std::uint32_t linear_base = 0;
     LawRanges law_begin{};
-    // Per-contact results of the last force evaluation.
-    std::vector<Vec3> force_i, torque_i, torque_j;
-    std::vector<double> overlap;  // > 0 in contact, else 0
-    std::vector<std::uint32_t> touching;  // scratch of the force pass, one per pair
-    // Gather rows: entry = (slot << 1) | (particle is j ? 1 : 0).
-    ParticleRows rows;
+    // Inside each law batch the pairs are grouped by layer (cell slabs across
+    // the grid's longest axis; a pair belongs to the lower layer of its two
+    // particles): group (law, layer) is [layer_begin[law * layers + layer],
+    // layer_begin[... + 1]). Layers two apart never share a particle, so they
+    // run in parallel without races or reordering.
+    std::vector<std::uint32_t> layer_begin;
+    std::uint32_t layers = 1;
+    std::vector<double> overlap;           // > 0 in contact, else 0
+    std::vector<std::uint32_t> touching;   // scratch of the force pass, one per pair
 
     std::size_t size() const { return i.size(); }
 };

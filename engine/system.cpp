@@ -103,6 +103,8 @@ bool System::step() {
     Vec3* w = P.angular_velocity.data();
     const Vec3* f = P.force.data();
     const Vec3* t = P.torque.data();
+    Vec3* fw = P.force.data();
+    Vec3* tw = P.torque.data();
     const double* im = P.inv_mass.data();
     const double* ii = P.inv_inertia.data();
     const Vec3* xr = reference_position_.data();
@@ -117,6 +119,10 @@ bool System::step() {
         x[p] += dt * v[p];
         bad |= !all_finite(x[p]);
         if (have_ref) max_d2 = std::max(max_d2, norm2(x[p] - xr[p]));
+        // The force is used up: start the next one from gravity here, which
+        // saves compute_forces a pass over the particles.
+        fw[p] = P.mass[p] * gravity;
+        tw[p] = Vec3{};
     }
     time += dt;
     ++step_count;
@@ -136,7 +142,7 @@ bool System::step() {
                             (rebuilds_ % static_cast<std::uint64_t>(neighbor.sort_every)) == 0;
         rebuild(resort);
     }
-    compute_forces(dt);
+    compute_forces(dt, /*forces_preset=*/true);
 
     // Closing half kick.
     const std::size_t m = P.size();
@@ -235,9 +241,18 @@ void System::rebuild(bool resort) {
     }
     for (int a = 0; a < 3; ++a) dims[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1;
     const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    // Cells are numbered with the longest axis varying slowest, so after a
+    // re-sort each slab of cells across that axis (a force "layer", see
+    // compute_forces) is one contiguous block of particles: threads working
+    // on different layers then never write to the same cache lines.
+    int slow = 0;
+    for (int a = 1; a < 3; ++a)
+        if (dims[a] > dims[slow]) slow = a;
+    grid_axes_ = {(slow + 1) % 3, (slow + 2) % 3, slow};
     auto cell_of = [&](const Vec3& x) {
         std::size_t c = 0;
-        for (int a = 2; a >= 0; --a) {
+        for (int r = 2; r >= 0; --r) {
+            const int a = grid_axes_[r];
             int k = static_cast<int>((x[a] - lo[a]) / cell);
             k = std::clamp(k, 0, dims[a] - 1);
             c = c * dims[a] + k;
@@ -303,7 +318,11 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
                 for (int dx = -1; dx <= 1; ++dx) {
                     const int xx = c[0] + dx;
                     if (xx < 0 || xx >= dims[0]) continue;
-                    const std::size_t cell = (static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + xx;
+                    const int cc[3] = {xx, y, z};
+                    const std::size_t cell =
+                        (static_cast<std::size_t>(cc[grid_axes_[2]]) * dims[grid_axes_[1]] + cc[grid_axes_[1]]) *
+                            dims[grid_axes_[0]] +
+                        cc[grid_axes_[0]];
                     for (std::uint32_t k = cell_start[cell]; k < cell_start[cell + 1]; ++k) {
                         const std::uint32_t b = cell_items[k];
                         if (P.id[b] <= ida) continue;
@@ -333,19 +352,37 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
         });
     }
 
-    // Group by law (stable, so the order inside each batch is preserved).
-    std::vector<std::uint8_t> law(total);
-    for (std::size_t k = 0; k < total; ++k)
-        law[k] = static_cast<std::uint8_t>(table.get(P.material[pi[k]], P.material[pj[k]]).law);
-    const std::vector<std::uint32_t> order = partition_by_law(law, pairs_.law_begin);
-    apply_order(pi, order);
-    apply_order(pj, order);
+    // Group by (law, layer), stable, so the generation order is kept inside
+    // each group. Layers are cell slabs along the grid's longest axis; a pair
+    // belongs to the lower of its two particles' layers.
+    const int axis = grid_axes_[2];
+    const std::uint32_t layers = static_cast<std::uint32_t>(dims[axis]);
+    std::vector<std::uint32_t> key(total);
+    std::vector<std::uint32_t> group_count(static_cast<std::size_t>(kLawCount) * layers + 1, 0);
+    auto layer_of = [&](std::uint32_t p) {
+        return std::clamp(static_cast<int>((P.position[p][axis] - grid_lo[axis]) / cell_size), 0, dims[axis] - 1);
+    };
+    for (std::size_t k = 0; k < total; ++k) {
+        const std::uint32_t a = pi[k];
+        const int layer = std::min(layer_of(a), layer_of(pj[k]));  // the pair spans layer and layer + 1
+        const auto law = static_cast<std::uint32_t>(table.get(P.material[a], P.material[pj[k]]).law);
+        key[k] = law * layers + static_cast<std::uint32_t>(layer);
+        ++group_count[key[k] + 1];
+    }
+    for (std::size_t g = 0; g + 1 < group_count.size(); ++g) group_count[g + 1] += group_count[g];
+    pairs_.layer_begin = group_count;
+    pairs_.layers = layers;
+    for (int l = 0; l <= kLawCount; ++l) pairs_.law_begin[l] = group_count[static_cast<std::size_t>(l) * layers];
+    {
+        std::vector<std::uint32_t> order(total);
+        std::vector<std::uint32_t> fill(group_count.begin(), group_count.end() - 1);
+        for (std::size_t k = 0; k < total; ++k) order[fill[key[k]]++] = static_cast<std::uint32_t>(k);
+        apply_order(pi, order);
+        apply_order(pj, order);
+    }
     pairs_.i.swap(pi);
     pairs_.j.swap(pj);
     pairs_.xi.assign(total, Vec3{});
-    pairs_.force_i.assign(total, Vec3{});
-    pairs_.torque_i.assign(total, Vec3{});
-    pairs_.torque_j.assign(total, Vec3{});
     pairs_.overlap.assign(total, 0.0);
     pairs_.touching.resize(total);
 
@@ -362,17 +399,6 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
             linear_coefficients(table.get(P.material[a], P.material[b]), r_eff, m_eff);
     }
 
-    // Gather rows: each particle's slots in increasing slot order.
-    ParticleRows& rows = pairs_.rows;
-    rows.row.assign(n + 1, 0);
-    for (std::size_t k = 0; k < total; ++k) ++rows.row[pairs_.i[k] + 1], ++rows.row[pairs_.j[k] + 1];
-    for (std::size_t p = 0; p < n; ++p) rows.row[p + 1] += rows.row[p];
-    rows.entry.resize(2 * total);
-    std::vector<std::uint32_t> fill(rows.row.begin(), rows.row.end() - 1);
-    for (std::size_t k = 0; k < total; ++k) {
-        rows.entry[fill[pairs_.i[k]]++] = static_cast<std::uint32_t>(k << 1);
-        rows.entry[fill[pairs_.j[k]]++] = static_cast<std::uint32_t>((k << 1) | 1u);
-    }
 }
 
 void System::build_wall_contacts() {
@@ -426,74 +452,78 @@ void System::build_wall_contacts() {
     for (std::size_t k = 0; k < total; ++k) rows.entry[fill[W.particle[k]]++] = static_cast<std::uint32_t>(k);
 }
 
-void System::compute_forces(double history_dt) {
+void System::compute_forces(double history_dt, bool forces_preset) {
     const KernelContext ctx{particles, table, walls, history_dt};
-    // One thread: contacts add straight into the particles (bitwise the same
-    // as the slot-and-gather path, see pair_batch); several: slots + gather.
-    const bool scatter = omp_get_max_threads() == 1;
     ParticleStore& P = particles;
-    if (scatter)
-        for (std::size_t p = 0; p < P.size(); ++p) {
-            P.force[p] = P.mass[p] * gravity;
-            P.torque[p] = Vec3{};
+    const std::size_t n = P.size();
+    Vec3* force = P.force.data();
+    Vec3* torque = P.torque.data();
+    const Vec3 g = gravity;
+    if (!forces_preset) {
+#pragma omp parallel for schedule(static)
+        for (std::size_t p = 0; p < n; ++p) {
+            force[p] = P.mass[p] * g;
+            torque[p] = Vec3{};
         }
-    Vec3* force = scatter ? P.force.data() : nullptr;
-    Vec3* torque = scatter ? P.torque.data() : nullptr;
+    }
+    // Pair contacts, added straight into the particles. A pair of layer L
+    // joins particles of layers L and L + 1, so even layers share no particle
+    // with each other, nor odd ones: two phases (even, odd), each layer run by
+    // one thread in list order. Every particle thus receives its terms in the
+    // order (law, phase, layer, list position), whatever the thread count:
+    // bitwise-identical results.
+    const PairContacts& C = pairs_;
+    const int layers = static_cast<int>(C.layers);
     double ratio = 0.0;
-    for (int l = 0; l < kLawCount; ++l)
-        if (pairs_.law_begin[l] < pairs_.law_begin[l + 1])
-            ratio = std::max(ratio, dispatch_pair_batch(static_cast<LawId>(l), ctx, pairs_, pairs_.law_begin[l],
-                                                         pairs_.law_begin[l + 1], force, torque));
+    for (int l = 0; l < kLawCount; ++l) {
+        if (C.law_begin[l] == C.law_begin[l + 1]) continue;
+        const LawId law = static_cast<LawId>(l);
+        const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
+        for (int phase = 0; phase < 2; ++phase) {
+            // Each thread takes a contiguous run of this phase's layers holding
+            // about its share of the pairs: balanced, and each thread keeps
+            // roughly the slab of particles its static integration loops touch,
+            // so the data stays in that core's cache. Which thread runs a layer
+            // does not change what the layer computes.
+            const std::uint64_t phase_pairs = [&] {
+                std::uint64_t total = 0;
+                for (int layer = phase; layer < layers; layer += 2) total += begin[layer + 1] - begin[layer];
+                return total;
+            }();
+#pragma omp parallel reduction(max : ratio)
+            {
+                const std::uint64_t nt = static_cast<std::uint64_t>(omp_get_num_threads());
+                const std::uint64_t tid = static_cast<std::uint64_t>(omp_get_thread_num());
+                std::uint64_t before = 0;
+                for (int layer = phase; layer < layers; layer += 2) {
+                    const std::uint64_t size = begin[layer + 1] - begin[layer];
+                    // The layer goes to the thread whose share holds its middle.
+                    const std::uint64_t owner = std::min(nt - 1, (2 * before + size) * nt / (2 * phase_pairs + 1));
+                    before += size;
+                    if (owner == tid && size > 0)
+                        ratio = std::max(ratio, dispatch_pair_range(law, ctx, pairs_, begin[layer], begin[layer + 1],
+                                                                    force, torque));
+                }
+            }
+        }
+    }
+    // Wall contacts: results into slots, then each particle adds its own in
+    // slot order.
     for (int l = 0; l < kLawCount; ++l)
         if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
             ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
                                                          wall_contacts_.law_begin[l],
                                                          wall_contacts_.law_begin[l + 1]));
+    const WallContacts& W = wall_contacts_;
+#pragma omp parallel for schedule(static)
+    for (std::size_t p = 0; p < n; ++p)
+        for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
+            force[p] += W.force[W.rows.entry[r]];
+            torque[p] += W.torque[W.rows.entry[r]];
+        }
     current_overlap_ratio_ = ratio;
     max_overlap_ratio_ = std::max(max_overlap_ratio_, ratio);
-    if (scatter) {
-        // Wall contacts after all pairs, in slot order: the gather's order.
-        const WallContacts& W = wall_contacts_;
-        for (std::size_t p = 0; p < P.size(); ++p)
-            for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
-                P.force[p] += W.force[W.rows.entry[r]];
-                P.torque[p] += W.torque[W.rows.entry[r]];
-            }
-    } else {
-        gather_forces();
-    }
     accumulate_wall_loads();
-}
-
-void System::gather_forces() {
-    ParticleStore& P = particles;
-    const std::size_t n = P.size();
-    const PairContacts& C = pairs_;
-    const WallContacts& W = wall_contacts_;
-    const Vec3 g = gravity;
-#pragma omp parallel for schedule(static)
-    for (std::size_t p = 0; p < n; ++p) {
-        Vec3 f = P.mass[p] * g;
-        Vec3 t{};
-        for (std::uint32_t r = C.rows.row[p]; r < C.rows.row[p + 1]; ++r) {
-            const std::uint32_t e = C.rows.entry[r];
-            const std::uint32_t slot = e >> 1;
-            if (e & 1u) {
-                f -= C.force_i[slot];
-                t += C.torque_j[slot];
-            } else {
-                f += C.force_i[slot];
-                t += C.torque_i[slot];
-            }
-        }
-        for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
-            const std::uint32_t slot = W.rows.entry[r];
-            f += W.force[slot];
-            t += W.torque[slot];
-        }
-        P.force[p] = f;
-        P.torque[p] = t;
-    }
 }
 
 void System::accumulate_wall_loads() {

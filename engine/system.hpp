@@ -97,13 +97,14 @@ private:
                      const std::vector<std::uint32_t>& cell_items, const std::array<int, 3>& dims,
                      const Vec3& grid_lo, double cell_size);
     void build_wall_contacts();
-    void compute_forces(double history_dt);
-    void gather_forces();
+    // forces_preset: force = m g and torque = 0 were already set (by the drift).
+    void compute_forces(double history_dt, bool forces_preset = false);
     void accumulate_wall_loads();
     bool report_nonfinite();
     double domain_reach() const;
 
     PairContacts pairs_;
+    std::array<int, 3> grid_axes_{0, 1, 2};  // cell numbering: fastest .. slowest axis
     WallContacts wall_contacts_;
     std::vector<Vec3> reference_position_;  // positions at the last rebuild
     double reference_time_ = 0.0;
