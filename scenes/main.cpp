@@ -71,15 +71,19 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-// OpenMP threads that spin while they wait make a run 10-30x slower when the
-// cores are shared with anything else (measured: rotating drum, 2 threads on
-// a loaded 2-core machine, 5.6e5 vs 1.5e7 particle-steps/s). libgomp reads
-// its wait policy once, at load, so grist re-executes itself once with
-// OMP_WAIT_POLICY=passive unless the user chose a policy; on an idle machine
-// passive costs about 8 % (docs/performance.md).
+// How long idle OpenMP threads spin before they sleep. libgomp's default
+// (about 3e5 spins) wastes the core a descheduled thread needs when the
+// machine is shared; always sleeping (OMP_WAIT_POLICY=passive) pays a futex
+// wake-up per parallel region, which halves small runs. Measured on 2 cores,
+// 2 threads, particle-steps/s (docs/performance.md):
+//   rotating drum, idle:     active 1.30e7, spin 1e4 1.06e7, passive 0.63e7
+//   drum, one busy process:  active 0.67e7, spin 1e4 0.80e7, passive 0.99e7
+//   dense bed, idle:         active 1.25e7, spin 1e4 1.24e7, passive 1.11e7
+// libgomp reads this once, at load, so grist re-executes itself once with
+// GOMP_SPINCOUNT=10000 unless the user chose OMP_WAIT_POLICY or GOMP_SPINCOUNT.
 static void choose_wait_policy(char** argv) {
     if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
-    if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+    if (setenv("GOMP_SPINCOUNT", "10000", 1) != 0) return;
     execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
 }
 
