@@ -65,7 +65,6 @@ public:
     // Adds a sphere with a fresh stable id; forces a neighbour rebuild.
     ParticleId add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, double radius,
                           std::uint16_t material);
-    void request_rebuild() { rebuild_pending_ = true; }
 
     // Called at the start of every step with the step's end time, before the
     // drift; used by stream insertion. Particles it adds join this step.
@@ -83,13 +82,10 @@ public:
     const WallContacts& wall_contacts() const { return wall_contacts_; }
     const std::optional<NonFiniteReport>& nonfinite() const { return nonfinite_; }
     ParticleId next_id() const { return next_id_; }
-    void set_next_id(ParticleId id) { next_id_ = id; }
 
     // Exposed for tests: rebuild the contact lists now (history carried over,
     // forces untouched), optionally with a spatial re-sort.
     void force_rebuild(bool resort);
-    // Recomputes forces at the current state without advancing history.
-    void evaluate_forces() { compute_forces(0.0); }
 
 private:
     void rebuild(bool resort);

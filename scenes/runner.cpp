@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "build_system.hpp"
+#include "factories.hpp"
 #include "output.hpp"
 #include "scene_loader.hpp"
 
@@ -161,6 +162,31 @@ int check_scene(const std::string& scene_path, const RunOptions& options) {
     const double elapsed = seconds_since(t0);
     const double per_step = elapsed / trial;
     std::printf("steps          %.0f over %.4g s simulated\n", steps, scene.duration);
+    if (!built.streams.empty()) {
+        // Streams grow the system: estimate how many particles they add (mean
+        // particle mass from 1000 draws of each size distribution).
+        double added = 0.0, added_steps = 0.0;
+        for (const auto& stream : built.streams) {
+            const StreamRequest& req = stream->request();
+            Rng rng(12345);
+            double mean_volume = 0.0;
+            for (int k = 0; k < 1000; ++k) {
+                const double r = req.size.sample(rng);
+                mean_volume += (4.0 / 3.0) * 3.141592653589793 * r * r * r / 1000.0;
+            }
+            const double mass = sim.dem.materials[req.material].density * mean_volume;
+            const double t_on = std::max(0.0, std::min(req.stop, scene.duration) - req.start);
+            const double count = req.mass_rate * t_on / mass;
+            added += count;
+            // Inserted linearly over t_on, then present until the end.
+            added_steps += count * (0.5 * t_on + std::max(0.0, scene.duration - std::min(req.stop, scene.duration))) /
+                           sim.dem.dt;
+        }
+        const double rate = 5.0e6 * omp_get_max_threads();  // dense-bed rate per core, docs/performance.md
+        std::printf("streams        add about %.0f particles: about %.3g particle-steps more, %s at %.3g "
+                    "particle-steps/s\n",
+                    added, added_steps, format_seconds(added_steps / rate).c_str(), rate);
+    }
     std::printf("cost           %.3g particle-steps at start; a %d-step trial ran at %.3g particle-steps/s "
                 "on %d thread(s): about %s for the run\n",
                 steps * static_cast<double>(n0), trial, particle_steps / std::max(elapsed, 1e-12),
@@ -347,6 +373,16 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         summary.set("contact_time", built.estimate.contact_time);
         summary.set("particles", static_cast<std::uint64_t>(dem.particles.size()));
         summary.set("particles_removed", static_cast<std::uint64_t>(dem.removed_count()));
+        if (!built.streams.empty()) {
+            std::uint64_t inserted = 0;
+            double backlog = 0.0;
+            for (const auto& stream : built.streams) {
+                inserted += stream->inserted();
+                backlog += stream->backlog_mass();
+            }
+            summary.set("particles_inserted", inserted);
+            summary.set("stream_backlog_kg", backlog);
+        }
         summary.set("threads", static_cast<std::int64_t>(threads));
         summary.set("wall_seconds", loop_seconds);
         summary.set("setup_seconds", setup_seconds);
