@@ -1,7 +1,8 @@
 # Default scene of ./scripts/demo: two thousand (DEM-softened) glass beads tumbling in a
 # steel drum (an analytic cylinder with end caps) turning at 0.5 rev/s about
-# the horizontal y axis. Headline quantity: the bed's kinetic energy, which
-# rises as the drum lifts the bed and levels off in steady rolling flow.
+# the horizontal y axis. Headline quantity: the bed's kinetic energy: a peak
+# while the filled beads fall to the bottom (first 0.15 s), then a level of
+# about 5 mJ once the bed rolls steadily.
 grist: 1
 name: rotating drum
 seed: 42
