@@ -225,6 +225,23 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         const std::uint16_t mat = material_index(built.material_names, s.material);
         const std::uint64_t seed = scene.seed * 0x9E3779B97F4A7C15ULL + k;
         const std::size_t first = system.particles.size();
+        if (s.kind != SourceKind::File) {
+            // A region reaching outside the domain would lose its particles at
+            // the first neighbour rebuild, silently: refuse it here.
+            Vec3 lo, hi;
+            to_engine(s.region).bounds(lo, hi);
+            for (int a = 0; a < 3; ++a)
+                if (lo[a] < scene.domain_min[a] || hi[a] > scene.domain_max[a]) {
+                    SourceLocation where = s.where;
+                    where.key_path += s.kind == SourceKind::Fill ? ".fill.region" : ".stream.region";
+                    const char* axis_name[3] = {"x", "y", "z"};
+                    throw BuildError(where, std::string("the region spans ") + axis_name[a] + " from " +
+                                                std::to_string(lo[a]) + " to " + std::to_string(hi[a]) +
+                                                " m, outside the domain (" + std::to_string(scene.domain_min[a]) +
+                                                " to " + std::to_string(scene.domain_max[a]) +
+                                                " m); particles there would be removed at once");
+                }
+        }
         switch (s.kind) {
             case SourceKind::Fill: {
                 FillRequest req;
