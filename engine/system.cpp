@@ -1,5 +1,5 @@
 // The DEM time loop: integration, neighbour rebuilds with history carried by
-// stable ids, law-batched contact kernels and the deterministic gather.
+// stable ids, law-batched contact kernels summed per particle in a fixed order.
 #include "system.hpp"
 
 #include <algorithm>

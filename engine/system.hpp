@@ -2,7 +2,8 @@
 // kick-drift (velocity Verlet), boundary poses at the new time, a neighbour
 // rebuild when some particle or wall surface has moved far enough to break
 // the skin guarantee, contact forces (one templated kernel per law batch),
-// the deterministic gather, and the closing kick. See docs/architecture.md.
+// the layer-phased, thread-count-independent summation, and the closing
+// kick. See docs/architecture.md.
 #pragma once
 
 #include <cstdint>

@@ -58,6 +58,17 @@ Region to_engine(const RegionDef& r) {
     return g;
 }
 
+// The fields fills and streams share: where, what size, which material, how fast.
+template <class Request>
+Request placement_request(const ParticleSourceDef& s, std::uint16_t material) {
+    Request req;
+    req.region = to_engine(s.region);
+    req.size = to_engine(s.radius);
+    req.material = material;
+    req.velocity = s.velocity;
+    return req;
+}
+
 // Largest speed a particle is likely to hit something with: free fall over
 // the domain height, wall surface speeds, initial and stream velocities.
 double estimate_impact_speed(const Scene& scene) {
@@ -244,11 +255,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         }
         switch (s.kind) {
             case SourceKind::Fill: {
-                FillRequest req;
-                req.region = to_engine(s.region);
-                req.size = to_engine(s.radius);
-                req.material = mat;
-                req.velocity = s.velocity;
+                FillRequest req = placement_request<FillRequest>(s, mat);
                 req.count = s.count;
                 req.solid_fraction = s.solid_fraction;
                 Rng rng(seed);
@@ -262,11 +269,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
                 break;
             }
             case SourceKind::Stream: {
-                StreamRequest req;
-                req.region = to_engine(s.region);
-                req.size = to_engine(s.radius);
-                req.material = mat;
-                req.velocity = s.velocity;
+                StreamRequest req = placement_request<StreamRequest>(s, mat);
                 req.mass_rate = s.mass_rate;
                 req.start = s.start;
                 req.stop = s.stop;
