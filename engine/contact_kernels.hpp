@@ -27,9 +27,14 @@ struct KernelContext {
 // that no other thread touches the same particles meanwhile (layer phases,
 // see System::compute_forces). Two passes: first compact the pairs that
 // touch (branch-free), then run the law over them only, so the force pass
-// carries no hard-to-predict "in contact?" branch. Returns max delta / R_min.
+// carries no hard-to-predict "in contact?" branch.
+struct RangeResult {
+    double overlap_ratio = 0.0;  // max delta / R_min
+    std::uint32_t touching = 0;  // pairs in contact
+};
+
 template <class Law>
-double pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi,
+RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi,
                   Vec3* force, Vec3* torque) {
     const ParticleStore& P = ctx.particles;
     const Vec3* x = P.position.data();
@@ -86,7 +91,7 @@ double pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, s
         C.overlap[k] = g.overlap;
         ratio = std::max(ratio, g.overlap / std::min(rad[i], rad[j]));
     }
-    return ratio;
+    return {ratio, count - lo};
 }
 
 // Particle-wall batch [begin, end). The wall is rigid (R* = R_i, m* = m_i)
@@ -144,15 +149,15 @@ using HertzMindlinCdtLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
 using LinearSpringLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
 using LinearSpringCdtLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
 
-inline double dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C,
-                                  std::uint32_t lo, std::uint32_t hi, Vec3* force, Vec3* torque) {
+inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C,
+                                       std::uint32_t lo, std::uint32_t hi, Vec3* force, Vec3* torque) {
     switch (law) {
         case LawId::HertzMindlin: return pair_range<HertzMindlinLaw>(ctx, C, lo, hi, force, torque);
         case LawId::HertzMindlinCdt: return pair_range<HertzMindlinCdtLaw>(ctx, C, lo, hi, force, torque);
         case LawId::LinearSpring: return pair_range<LinearSpringLaw>(ctx, C, lo, hi, force, torque);
         case LawId::LinearSpringCdt: return pair_range<LinearSpringCdtLaw>(ctx, C, lo, hi, force, torque);
     }
-    return 0.0;
+    return {};
 }
 
 inline double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W,

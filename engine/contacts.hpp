@@ -40,6 +40,9 @@ struct PairContacts {
     // run in parallel without races or reordering.
     std::vector<std::uint32_t> layer_begin;
     std::uint32_t layers = 1;
+    // Touching pairs per group at the last force pass: with the candidate
+    // count, the cost estimate that shares the layers among threads.
+    std::vector<std::uint32_t> layer_touching;
     std::vector<double> overlap;           // > 0 in contact, else 0
     std::vector<std::uint32_t> touching;   // scratch of the force pass, one per pair
 

@@ -142,20 +142,26 @@ bool System::step() {
                             (rebuilds_ % static_cast<std::uint64_t>(neighbor.sort_every)) == 0;
         rebuild(resort);
     }
-    compute_forces(dt, /*forces_preset=*/true);
+    compute_forces(dt, /*forces_preset=*/true, /*defer_wall_gather=*/true);
 
-    // Closing half kick.
+    // Each particle adds its wall contacts in slot order (what compute_forces
+    // would have done in a pass of its own), then the closing half kick.
     const std::size_t m = P.size();
     v = P.velocity.data();
     w = P.angular_velocity.data();
-    f = P.force.data();
-    t = P.torque.data();
+    fw = P.force.data();
+    tw = P.torque.data();
     im = P.inv_mass.data();
     ii = P.inv_inertia.data();
+    const WallContacts& W = wall_contacts_;
 #pragma omp parallel for schedule(static) reduction(| : bad)
     for (std::size_t p = 0; p < m; ++p) {
-        v[p] += (half * im[p]) * f[p];
-        w[p] += (half * ii[p]) * t[p];
+        for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
+            fw[p] += W.force[W.rows.entry[r]];
+            tw[p] += W.torque[W.rows.entry[r]];
+        }
+        v[p] += (half * im[p]) * fw[p];
+        w[p] += (half * ii[p]) * tw[p];
         bad |= !(all_finite(v[p]) && all_finite(w[p]));
     }
     // The finiteness flags ride along the integration loops; only a bad step
@@ -372,6 +378,8 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     for (std::size_t g = 0; g + 1 < group_count.size(); ++g) group_count[g + 1] += group_count[g];
     pairs_.layer_begin = group_count;
     pairs_.layers = layers;
+    pairs_.layer_touching.assign(group_count.size() - 1, 0);
+    layer_owner_.assign(layers, 0);
     for (int l = 0; l <= kLawCount; ++l) pairs_.law_begin[l] = group_count[static_cast<std::size_t>(l) * layers];
     {
         std::vector<std::uint32_t> order(total);
@@ -452,7 +460,7 @@ void System::build_wall_contacts() {
     for (std::size_t k = 0; k < total; ++k) rows.entry[fill[W.particle[k]]++] = static_cast<std::uint32_t>(k);
 }
 
-void System::compute_forces(double history_dt, bool forces_preset) {
+void System::compute_forces(double history_dt, bool forces_preset, bool defer_wall_gather) {
     const KernelContext ctx{particles, table, walls, history_dt};
     ParticleStore& P = particles;
     const std::size_t n = P.size();
@@ -472,37 +480,52 @@ void System::compute_forces(double history_dt, bool forces_preset) {
     // one thread in list order. Every particle thus receives its terms in the
     // order (law, phase, layer, list position), whatever the thread count:
     // bitwise-identical results.
-    const PairContacts& C = pairs_;
+    PairContacts& C = pairs_;
     const int layers = static_cast<int>(C.layers);
     double ratio = 0.0;
     for (int l = 0; l < kLawCount; ++l) {
         if (C.law_begin[l] == C.law_begin[l + 1]) continue;
         const LawId law = static_cast<LawId>(l);
         const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
+        std::uint32_t* touching = C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
+        // Cost of a layer: every candidate is tested, the touching ones (as
+        // counted by the previous pass) also run the law, which costs about
+        // kLawCostPerCandidate tests. The estimate only decides which thread
+        // runs a layer, never what the layer computes.
+        constexpr std::uint64_t kLawCostPerCandidate = 6;
+        auto cost = [&](int layer) {
+            return std::uint64_t{begin[layer + 1] - begin[layer]} + kLawCostPerCandidate * touching[layer];
+        };
         for (int phase = 0; phase < 2; ++phase) {
             // Each thread takes a contiguous run of this phase's layers holding
-            // about its share of the pairs: balanced, and each thread keeps
+            // about its share of the cost: balanced, and each thread keeps
             // roughly the slab of particles its static integration loops touch,
-            // so the data stays in that core's cache. Which thread runs a layer
-            // does not change what the layer computes.
-            const std::uint64_t phase_pairs = [&] {
-                std::uint64_t total = 0;
-                for (int layer = phase; layer < layers; layer += 2) total += begin[layer + 1] - begin[layer];
-                return total;
-            }();
+            // so the data stays in that core's cache.
+            // The owners are fixed before the threads start (the pass below
+            // overwrites the touching counts the costs read).
+            const std::uint64_t nt = static_cast<std::uint64_t>(omp_get_max_threads());
+            std::uint64_t phase_cost = 0;
+            for (int layer = phase; layer < layers; layer += 2) phase_cost += cost(layer);
+            std::uint64_t before = 0;
+            for (int layer = phase; layer < layers; layer += 2) {
+                const std::uint64_t size = cost(layer);
+                // The layer goes to the thread whose share holds its middle.
+                layer_owner_[static_cast<std::size_t>(layer)] =
+                    static_cast<int>(std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
+                before += size;
+            }
 #pragma omp parallel reduction(max : ratio)
             {
-                const std::uint64_t nt = static_cast<std::uint64_t>(omp_get_num_threads());
-                const std::uint64_t tid = static_cast<std::uint64_t>(omp_get_thread_num());
-                std::uint64_t before = 0;
+                const int team = omp_get_num_threads();
+                const int tid = omp_get_thread_num();
                 for (int layer = phase; layer < layers; layer += 2) {
-                    const std::uint64_t size = begin[layer + 1] - begin[layer];
-                    // The layer goes to the thread whose share holds its middle.
-                    const std::uint64_t owner = std::min(nt - 1, (2 * before + size) * nt / (2 * phase_pairs + 1));
-                    before += size;
-                    if (owner == tid && size > 0)
-                        ratio = std::max(ratio, dispatch_pair_range(law, ctx, pairs_, begin[layer], begin[layer + 1],
-                                                                    force, torque));
+                    if (layer_owner_[static_cast<std::size_t>(layer)] % team != tid ||
+                        begin[layer + 1] == begin[layer])
+                        continue;
+                    const RangeResult r =
+                        dispatch_pair_range(law, ctx, pairs_, begin[layer], begin[layer + 1], force, torque);
+                    ratio = std::max(ratio, r.overlap_ratio);
+                    touching[layer] = r.touching;
                 }
             }
         }
@@ -514,13 +537,15 @@ void System::compute_forces(double history_dt, bool forces_preset) {
             ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
                                                          wall_contacts_.law_begin[l],
                                                          wall_contacts_.law_begin[l + 1]));
-    const WallContacts& W = wall_contacts_;
+    if (!defer_wall_gather) {
+        const WallContacts& W = wall_contacts_;
 #pragma omp parallel for schedule(static)
-    for (std::size_t p = 0; p < n; ++p)
-        for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
-            force[p] += W.force[W.rows.entry[r]];
-            torque[p] += W.torque[W.rows.entry[r]];
-        }
+        for (std::size_t p = 0; p < n; ++p)
+            for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
+                force[p] += W.force[W.rows.entry[r]];
+                torque[p] += W.torque[W.rows.entry[r]];
+            }
+    }
     current_overlap_ratio_ = ratio;
     max_overlap_ratio_ = std::max(max_overlap_ratio_, ratio);
     accumulate_wall_loads();

@@ -95,13 +95,16 @@ private:
                      const Vec3& grid_lo, double cell_size);
     void build_wall_contacts();
     // forces_preset: force = m g and torque = 0 were already set (by the drift).
-    void compute_forces(double history_dt, bool forces_preset = false);
+    // defer_wall_gather: leave the wall-contact slots for the caller to add
+    // (the closing kick does it in its own pass).
+    void compute_forces(double history_dt, bool forces_preset = false, bool defer_wall_gather = false);
     void accumulate_wall_loads();
     bool report_nonfinite();
     double domain_reach() const;
 
     PairContacts pairs_;
-    std::array<int, 3> grid_axes_{0, 1, 2};  // cell numbering: fastest .. slowest axis
+    std::array<int, 3> grid_axes_{0, 1, 2};
+    std::vector<int> layer_owner_;  // scratch: thread of each layer in the current phase  // cell numbering: fastest .. slowest axis
     WallContacts wall_contacts_;
     std::vector<Vec3> reference_position_;  // positions at the last rebuild
     double reference_time_ = 0.0;
