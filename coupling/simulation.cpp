@@ -1,11 +1,43 @@
-// Advances the coupled DEM and rigid-body world by one DEM step.
+// Advances the coupled DEM and rigid-body world by one DEM step (the order
+// and why it exchanges momentum exactly: simulation.hpp).
 #include "simulation.hpp"
 
 namespace grist::coupling {
 
-bool Simulation::step() {
-    if (!dem.step()) return false;
+void Simulation::advance_rigid() {
+    // Kinematic bodies: the state at the end of the coming rigid step.
+    const double t_next = dem.time + dem.dt;
+    for (const BodyLink& link : links) {
+        const Wall& wall = dem.walls[link.wall];
+        if (link.kind == BodyKind::Kinematic) {
+            const Wall::Pose p = wall.prescribed_pose(t_next);
+            rigid.set_kinematic_state(link.body, p.rotation, p.origin, p.velocity,
+                                      p.angular_velocity);
+        } else if (link.kind == BodyKind::Dynamic) {
+            // The wall's load is about its origin, which is the body's centre of mass.
+            rigid.add_wrench(link.body, wall.force, wall.torque);
+        }
+    }
     rigid.step(dem.dt);
+}
+
+void Simulation::initialize() {
+    if (!links.empty()) advance_rigid();
+}
+
+bool Simulation::step() {
+    const double t_next = dem.time + dem.dt;
+    for (const BodyLink& link : links)
+        if (link.kind == BodyKind::Dynamic) {
+            const BodyState s = rigid.state_at(link.body, t_next);
+            dem.walls[link.wall].set_pose(s.rotation, s.com_position, s.velocity,
+                                          s.angular_velocity);
+        }
+    if (!dem.step()) return false;
+    if (!links.empty())
+        advance_rigid();
+    else
+        rigid.step(dem.dt);
     return true;
 }
 

@@ -11,6 +11,7 @@
 #include "contact_laws.hpp"
 #include "contacts.hpp"
 #include "particles.hpp"
+#include "sphere_mesh.hpp"
 #include "walls.hpp"
 
 namespace grist {
@@ -20,6 +21,7 @@ struct KernelContext {
     const InteractionTable& table;
     const std::vector<Wall>& walls;
     double history_dt;  // dt of the tangential increment (0 = evaluate without advancing)
+    bool parallel;      // run the batch loops on the OpenMP team (System::min_parallel_particles)
 };
 
 // Particle-particle contacts of the index range [lo, hi), run by one thread,
@@ -103,7 +105,7 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
     const std::size_t nmat = ctx.table.material_count();
     const double dt = ctx.history_dt;
     double ratio = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : ratio)
+#pragma omp parallel for schedule(static) reduction(max : ratio) if (ctx.parallel)
     for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t p = W.particle[k];
         const Wall& wall = ctx.walls[W.wall[k]];
@@ -123,14 +125,14 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
         g.lever_i = r - 0.5 * overlap;
         g.lever_j = 0.0;
         const Vec3 contact_point = x + g.lever_i * fd.normal;
-        g.contact_velocity =
-            P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], fd.normal) - wall.velocity_at(contact_point);
+        g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], fd.normal) -
+                             wall.contact_velocity_at(contact_point, fd.normal);
         g.r_eff = r;
         g.m_eff = P.mass[p];
         g.radius_i = r;
         g.radius_j = 0.0;
         // Rolling resistance acts on the rotation relative to the wall.
-        g.spin_i = P.angular_velocity[p] - wall.motion.angular_velocity;
+        g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
         g.spin_j = Vec3{};
         const PairParams& pp = params[P.material[p] * nmat + wall.material];
         LinearCoefficients lin{};
@@ -144,31 +146,120 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
     return ratio;
 }
 
+// Particle-mesh groups [begin, end): each group finds its contacts among its
+// candidate triangles (counted once, geometry/sphere_mesh.hpp), hands the
+// springs of the previous step's contacts over by normal direction, and runs
+// the law on each like a particle-wall contact (rigid wall: R* = R_i,
+// m* = m_i). Results go to the group's slots; the particle adds the group
+// sum later, in row order.
+template <class Law>
+double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin, std::uint32_t end) {
+    const ParticleStore& P = ctx.particles;
+    const PairParams* params = ctx.table.data();
+    const std::size_t nmat = ctx.table.material_count();
+    const double dt = ctx.history_dt;
+    double ratio = 0.0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(max : ratio) if (ctx.parallel)
+    for (std::uint32_t grp = begin; grp < end; ++grp) {
+        const std::uint32_t p = M.particle[grp];
+        const Wall& wall = ctx.walls[M.wall[grp]];
+        const Vec3& x = P.position[p];
+        const double r = P.radius[p];
+        const Vec3 c_body = wall.rotation.transpose_times(x - wall.origin);
+        geometry::MeshContact found[kMeshSlots];
+        const std::uint32_t cb = M.candidate_begin[grp];
+        const int count = geometry::sphere_mesh_contacts(*wall.mesh, M.candidate.data() + cb,
+                                                         static_cast<int>(M.candidate_begin[grp + 1] - cb),
+                                                         c_body, r, found, kMeshSlots);
+        const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
+        // The previous step's springs, by normal.
+        const int old_live = M.live[grp];
+        Vec3 old_xi[kMeshSlots], old_normal[kMeshSlots];
+        bool taken[kMeshSlots] = {};
+        for (int s = 0; s < old_live; ++s) old_xi[s] = M.xi[s0 + s], old_normal[s] = M.normal[s0 + s];
+        const PairParams& pp = params[P.material[p] * nmat + wall.material];
+        LinearCoefficients lin{};
+        if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = M.lin[grp - M.linear_base];
+        Vec3 f_sum{}, t_sum{};
+        for (int c = 0; c < count; ++c) {
+            const std::size_t slot = s0 + static_cast<std::size_t>(c);
+            const Vec3 n = wall.rotation * found[c].normal;
+            int best = -1;
+            double best_dot = kMeshHandoverCosine;
+            for (int s = 0; s < old_live; ++s) {
+                const double d = dot(n, old_normal[s]);
+                if (!taken[s] && d > best_dot) best = s, best_dot = d;
+            }
+            Vec3 xi{};
+            if (best >= 0) taken[best] = true, xi = old_xi[best];
+            ContactGeometry g;
+            g.normal = n;
+            g.overlap = r - found[c].distance;
+            g.lever_i = r - 0.5 * g.overlap;
+            g.lever_j = 0.0;
+            const Vec3 contact_point = x + g.lever_i * n;
+            g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], n) -
+                                 wall.contact_velocity_at(contact_point, n);
+            g.r_eff = r;
+            g.m_eff = P.mass[p];
+            g.radius_i = r;
+            g.radius_j = 0.0;
+            g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
+            g.spin_j = Vec3{};
+            const ContactResult res = Law::apply(pp, g, dt, lin, xi);
+            M.xi[slot] = xi;
+            M.normal[slot] = n;
+            M.overlap[slot] = g.overlap;
+            M.triangle[slot] = found[c].triangle;
+            M.slot_force[slot] = res.force_i;
+            M.slot_torque[slot] = res.torque_i;
+            M.slot_point[slot] = contact_point;
+            f_sum += res.force_i;
+            t_sum += res.torque_i;
+            ratio = std::max(ratio, g.overlap / r);
+        }
+        for (int s = count; s < kMeshSlots; ++s) {
+            M.xi[s0 + s] = Vec3{};
+            M.overlap[s0 + s] = 0.0;
+        }
+        M.live[grp] = static_cast<std::uint8_t>(count);
+        M.force[grp] = f_sum;
+        M.torque[grp] = t_sum;
+    }
+    return ratio;
+}
+
 using HertzMindlinLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>;
 using HertzMindlinCdtLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
 using LinearSpringLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
 using LinearSpringCdtLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
 
-inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C,
-                                       std::uint32_t lo, std::uint32_t hi, Vec3* force, Vec3* torque) {
+// Runs f.template operator()<Law>() for the law's type: the one switch on
+// the law, taken once per batch or range.
+template <class F>
+decltype(auto) with_law(LawId law, F&& f) {
     switch (law) {
-        case LawId::HertzMindlin: return pair_range<HertzMindlinLaw>(ctx, C, lo, hi, force, torque);
-        case LawId::HertzMindlinCdt: return pair_range<HertzMindlinCdtLaw>(ctx, C, lo, hi, force, torque);
-        case LawId::LinearSpring: return pair_range<LinearSpringLaw>(ctx, C, lo, hi, force, torque);
-        case LawId::LinearSpringCdt: return pair_range<LinearSpringCdtLaw>(ctx, C, lo, hi, force, torque);
+        case LawId::HertzMindlin: return f.template operator()<HertzMindlinLaw>();
+        case LawId::HertzMindlinCdt: return f.template operator()<HertzMindlinCdtLaw>();
+        case LawId::LinearSpring: return f.template operator()<LinearSpringLaw>();
+        case LawId::LinearSpringCdt: break;
     }
-    return {};
+    return f.template operator()<LinearSpringCdtLaw>();
 }
 
-inline double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W,
-                                  std::uint32_t b, std::uint32_t e) {
-    switch (law) {
-        case LawId::HertzMindlin: return wall_batch<HertzMindlinLaw>(ctx, W, b, e);
-        case LawId::HertzMindlinCdt: return wall_batch<HertzMindlinCdtLaw>(ctx, W, b, e);
-        case LawId::LinearSpring: return wall_batch<LinearSpringLaw>(ctx, W, b, e);
-        case LawId::LinearSpringCdt: return wall_batch<LinearSpringCdtLaw>(ctx, W, b, e);
-    }
-    return 0.0;
+inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
+                                       std::uint32_t hi, Vec3* force, Vec3* torque) {
+    return with_law(law, [&]<class Law>() { return pair_range<Law>(ctx, C, lo, hi, force, torque); });
+}
+
+inline double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W, std::uint32_t b,
+                                  std::uint32_t e) {
+    return with_law(law, [&]<class Law>() { return wall_batch<Law>(ctx, W, b, e); });
+}
+
+inline double dispatch_mesh_batch(LawId law, const KernelContext& ctx, MeshContacts& M, std::uint32_t b,
+                                  std::uint32_t e) {
+    return with_law(law, [&]<class Law>() { return mesh_batch<Law>(ctx, M, b, e); });
 }
 
 }  // namespace grist

@@ -64,4 +64,41 @@ struct WallContacts {
     std::size_t size() const { return particle.size(); }
 };
 
+// Particle-mesh contacts. One group per (particle, mesh wall) whose mesh
+// came within the skin at the last rebuild, holding the candidate triangles
+// (body frame, from the wall's grid) and up to kMeshSlots live contacts.
+// Each step the group's contacts are found anew from its candidates
+// (geometry/sphere_mesh.hpp, counted once) and each takes the tangential
+// history of the previous step's contact whose normal is closest (a contact
+// sliding onto the next triangle keeps its spring). Slot s of group g is
+// g * kMeshSlots + s.
+inline constexpr int kMeshSlots = 4;
+// A new contact inherits an old one's spring when their normals are within
+// 60 degrees; distinct simultaneous contacts (a concave corner) are ~90 apart.
+inline constexpr double kMeshHandoverCosine = 0.5;
+
+struct MeshContacts {
+    std::vector<std::uint32_t> particle;
+    std::vector<std::uint16_t> wall;
+    std::vector<std::uint32_t> candidate_begin;  // groups + 1
+    std::vector<std::uint32_t> candidate;        // triangle ids, ascending per group
+    std::vector<LinearCoefficients> lin;         // linear-law groups, offset by linear_base
+    std::uint32_t linear_base = 0;
+    LawRanges law_begin{};
+    std::vector<std::uint8_t> live;  // contacts in slots [0, live) of each group
+    // Per slot.
+    std::vector<Vec3> xi;            // tangential spring, m
+    std::vector<Vec3> normal;        // world, centre -> surface (handover)
+    std::vector<double> overlap;     // m, > 0 for live slots
+    std::vector<std::uint32_t> triangle;
+    std::vector<Vec3> slot_force;    // on the particle, N
+    std::vector<Vec3> slot_torque;   // on the particle about its centre, N m
+    std::vector<Vec3> slot_point;    // world contact point, m
+    // Per group: the sum over its slots, added to the particle in row order.
+    std::vector<Vec3> force, torque;
+    ParticleRows rows;  // entry = group
+
+    std::size_t size() const { return particle.size(); }
+};
+
 }  // namespace grist

@@ -215,7 +215,7 @@ std::size_t fill_region(System& system, const FillRequest& req, Rng& rng) {
             ++attempts;
             Vec3 x;
             if (!req.region.sample_centre(r, rng, x)) break;
-            if (grid.overlaps(x, r)) continue;
+            if (grid.overlaps(x, r) || system.overlaps_wall(x, r)) continue;
             grid.add(x, r);
             system.add_sphere(x, req.velocity, Vec3{}, r, req.material);
             done = true;
@@ -251,7 +251,8 @@ void StreamInserter::operator()(System& system) {
     int failures = 0;
     while (due_mass_ >= density * sphere_volume(next_radius_) && failures < 200) {
         Vec3 x;
-        if (!request_.region.sample_centre(next_radius_, rng_, x) || grid.overlaps(x, next_radius_)) {
+        if (!request_.region.sample_centre(next_radius_, rng_, x) || grid.overlaps(x, next_radius_) ||
+            system.overlaps_wall(x, next_radius_)) {
             ++failures;
             continue;
         }

@@ -86,6 +86,24 @@ void System::initialize() {
 
 void System::force_rebuild(bool resort) { rebuild(resort); }
 
+bool System::overlaps_wall(const Vec3& x, double r) const {
+    std::vector<std::uint32_t> candidates;
+    for (const Wall& w : walls) {
+        if (w.kind != geometry::PrimitiveKind::Mesh) {
+            for (int f = 0; f < w.feature_count(); ++f)
+                if (w.feature_distance(f, x).distance < r) return true;
+            continue;
+        }
+        const Vec3 c = w.rotation.transpose_times(x - w.origin);
+        const Vec3 box{r, r, r};
+        candidates.clear();
+        w.mesh_grid->query(c - box, c + box, candidates);
+        for (std::uint32_t t : candidates)
+            if (geometry::closest_feature(*w.mesh, t, c).distance2 < r * r) return true;
+    }
+    return false;
+}
+
 double System::domain_reach() const {
     const Vec3 span = domain.hi - domain.lo;
     const double d = norm(span);
@@ -112,7 +130,7 @@ bool System::step() {
     // Kick (half step) and drift; track the largest displacement since the
     // last rebuild for the skin criterion.
     int bad = 0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : bad)
+#pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : bad) if (parallel_)
     for (std::size_t p = 0; p < n; ++p) {
         v[p] += (half * im[p]) * f[p];
         w[p] += (half * ii[p]) * t[p];
@@ -136,7 +154,7 @@ bool System::step() {
     double wall_motion = 0.0;
     const double elapsed = time - reference_time_;
     for (const Wall& wall : walls)
-        wall_motion = std::max(wall_motion, wall.surface_motion_bound(elapsed, domain_reach()));
+        wall_motion = std::max(wall_motion, wall.motion_since_rebuild(elapsed, domain_reach()));
     if (rebuild_pending_ || !have_ref || 2.0 * max_disp >= skin || max_disp + wall_motion >= skin) {
         const bool resort = neighbor.sort_every > 0 &&
                             (rebuilds_ % static_cast<std::uint64_t>(neighbor.sort_every)) == 0;
@@ -153,13 +171,9 @@ bool System::step() {
     tw = P.torque.data();
     im = P.inv_mass.data();
     ii = P.inv_inertia.data();
-    const WallContacts& W = wall_contacts_;
-#pragma omp parallel for schedule(static) reduction(| : bad)
+#pragma omp parallel for schedule(static) reduction(| : bad) if (parallel_)
     for (std::size_t p = 0; p < m; ++p) {
-        for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
-            fw[p] += W.force[W.rows.entry[r]];
-            tw[p] += W.torque[W.rows.entry[r]];
-        }
+        gather_wall_terms(p, fw[p], tw[p]);
         v[p] += (half * im[p]) * fw[p];
         w[p] += (half * ii[p]) * tw[p];
         bad |= !(all_finite(v[p]) && all_finite(w[p]));
@@ -188,6 +202,7 @@ void System::rebuild(bool resort) {
     ParticleStore& P = particles;
     ++rebuilds_;
     rebuild_pending_ = false;
+    parallel_ = P.size() >= min_parallel_particles;
 
     // 1. Save the live history under stable ids.
     const std::size_t id_count = static_cast<std::size_t>(next_id_);
@@ -212,6 +227,22 @@ void System::rebuild(bool resort) {
             values.push_back(wall_contacts_.xi[k]);
         }
         wall_history.build(id_count, a, b, values);
+    }
+    // Mesh groups: the whole slot set of a (particle, wall) group moves to
+    // the new group of the same pair; the values carry the old group index.
+    MeshContacts old_mesh;
+    std::swap(old_mesh, mesh_contacts_);
+    KeyedHistory mesh_history;
+    {
+        std::vector<std::uint64_t> a, b;
+        std::vector<Vec3> values;
+        for (std::size_t g = 0; g < old_mesh.size(); ++g) {
+            if (old_mesh.live[g] == 0) continue;
+            a.push_back(P.id[old_mesh.particle[g]]);
+            b.push_back(old_mesh.wall[g]);
+            values.push_back(Vec3{static_cast<double>(g) + 1.0, 0, 0});
+        }
+        mesh_history.build(id_count, a, b, values);
     }
 
     // 2. Remove particles that left the domain.
@@ -286,6 +317,7 @@ void System::rebuild(bool resort) {
 
     build_pairs(cell_start, cell_items, dims, lo, cell);
     build_wall_contacts();
+    build_mesh_contacts();
 
     // 5. Carry history by stable ids.
     for (std::size_t k = 0; k < pairs_.size(); ++k)
@@ -295,8 +327,24 @@ void System::rebuild(bool resort) {
             P.id[wall_contacts_.particle[k]],
             wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
 
+    MeshContacts& M = mesh_contacts_;
+    for (std::size_t g = 0; g < M.size(); ++g) {
+        const double found = mesh_history.find(P.id[M.particle[g]], M.wall[g]).x;
+        if (found == 0.0) continue;
+        const std::size_t old_g = static_cast<std::size_t>(found) - 1;
+        M.live[g] = old_mesh.live[old_g];
+        for (int s = 0; s < kMeshSlots; ++s) {
+            M.xi[g * kMeshSlots + s] = old_mesh.xi[old_g * kMeshSlots + s];
+            M.normal[g * kMeshSlots + s] = old_mesh.normal[old_g * kMeshSlots + s];
+        }
+    }
+
     reference_position_ = P.position;
     reference_time_ = time;
+    for (Wall& w : walls) {
+        w.rotation_at_rebuild = w.rotation;
+        w.origin_at_rebuild = w.origin;
+    }
 }
 
 void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
@@ -339,7 +387,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
             }
         }
     };
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (parallel_)
     for (std::size_t a = 0; a < n; ++a) {
         std::uint32_t c = 0;
         visit(a, [&](std::uint32_t) { ++c; });
@@ -348,7 +396,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     for (std::size_t a = 0; a < n; ++a) count[a + 1] += count[a];
     const std::size_t total = count[n];
     std::vector<std::uint32_t> pi(total), pj(total);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (parallel_)
     for (std::size_t a = 0; a < n; ++a) {
         std::uint32_t at = count[a];
         visit(a, [&](std::uint32_t b) {
@@ -460,15 +508,134 @@ void System::build_wall_contacts() {
     for (std::size_t k = 0; k < total; ++k) rows.entry[fill[W.particle[k]]++] = static_cast<std::uint32_t>(k);
 }
 
+void System::build_mesh_contacts() {
+    const ParticleStore& P = particles;
+    const std::size_t n = P.size();
+    MeshContacts& M = mesh_contacts_;
+    M = MeshContacts{};
+    const double skin = neighbor.skin;
+    std::vector<std::uint32_t> group_count(n + 1, 0);
+    std::vector<std::uint32_t> candidate_count(n + 1, 0);
+    // Triangles of wall w within r + skin of particle p, ascending, into out.
+    auto gather = [&](std::size_t p, const Wall& w, std::vector<std::uint32_t>& out) {
+        out.clear();
+        const Vec3 c = w.rotation.transpose_times(P.position[p] - w.origin);
+        const double reach = P.radius[p] + skin;
+        const geometry::MeshReport& rep = w.mesh->report();
+        for (int a = 0; a < 3; ++a)
+            if (c[a] < rep.bounds_lo[a] - reach || c[a] > rep.bounds_hi[a] + reach) return;
+        const Vec3 box{reach, reach, reach};
+        w.mesh_grid->query(c - box, c + box, out);
+        std::size_t kept = 0;
+        for (std::uint32_t t : out)
+            if (geometry::closest_feature(*w.mesh, t, c).distance2 < reach * reach) out[kept++] = t;
+        out.resize(kept);
+    };
+    bool any_mesh = false;
+    for (const Wall& w : walls) any_mesh |= w.kind == geometry::PrimitiveKind::Mesh;
+    if (any_mesh) {
+#pragma omp parallel if (parallel_)
+        {
+            std::vector<std::uint32_t> found;
+#pragma omp for schedule(dynamic, 256)
+            for (std::size_t p = 0; p < n; ++p) {
+                std::uint32_t groups = 0, candidates = 0;
+                for (const Wall& w : walls) {
+                    if (w.kind != geometry::PrimitiveKind::Mesh) continue;
+                    gather(p, w, found);
+                    groups += !found.empty();
+                    candidates += static_cast<std::uint32_t>(found.size());
+                }
+                group_count[p + 1] = groups;
+                candidate_count[p + 1] = candidates;
+            }
+        }
+    }
+    for (std::size_t p = 0; p < n; ++p) {
+        group_count[p + 1] += group_count[p];
+        candidate_count[p + 1] += candidate_count[p];
+    }
+    const std::size_t groups = group_count[n];
+    // Groups in particle order first; then stably by law.
+    std::vector<std::uint32_t> particle(groups), first(groups), size(groups);
+    std::vector<std::uint16_t> wall(groups);
+    std::vector<std::uint32_t> candidate(candidate_count[n]);
+    std::vector<std::uint8_t> law(groups);
+    if (groups > 0) {
+#pragma omp parallel if (parallel_)
+        {
+            std::vector<std::uint32_t> found;
+#pragma omp for schedule(dynamic, 256)
+            for (std::size_t p = 0; p < n; ++p) {
+                std::uint32_t g = group_count[p], at = candidate_count[p];
+                for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+                    const Wall& w = walls[wi];
+                    if (w.kind != geometry::PrimitiveKind::Mesh) continue;
+                    gather(p, w, found);
+                    if (found.empty()) continue;
+                    particle[g] = static_cast<std::uint32_t>(p);
+                    wall[g] = static_cast<std::uint16_t>(wi);
+                    law[g] = static_cast<std::uint8_t>(table.get(P.material[p], w.material).law);
+                    first[g] = at;
+                    size[g] = static_cast<std::uint32_t>(found.size());
+                    std::copy(found.begin(), found.end(), candidate.begin() + at);
+                    at += size[g];
+                    ++g;
+                }
+            }
+        }
+    }
+    const std::vector<std::uint32_t> order = partition_by_law(law, M.law_begin);
+    M.particle.resize(groups);
+    M.wall.resize(groups);
+    M.candidate_begin.assign(groups + 1, 0);
+    for (std::size_t k = 0; k < groups; ++k) {
+        M.particle[k] = particle[order[k]];
+        M.wall[k] = wall[order[k]];
+        M.candidate_begin[k + 1] = M.candidate_begin[k] + size[order[k]];
+    }
+    M.candidate.resize(candidate.size());
+    for (std::size_t k = 0; k < groups; ++k)
+        std::copy_n(candidate.begin() + first[order[k]], size[order[k]],
+                    M.candidate.begin() + M.candidate_begin[k]);
+    const std::size_t slots = groups * kMeshSlots;
+    M.live.assign(groups, 0);
+    M.xi.assign(slots, Vec3{});
+    M.normal.assign(slots, Vec3{});
+    M.overlap.assign(slots, 0.0);
+    M.triangle.assign(slots, 0);
+    M.slot_force.assign(slots, Vec3{});
+    M.slot_torque.assign(slots, Vec3{});
+    M.slot_point.assign(slots, Vec3{});
+    M.force.assign(groups, Vec3{});
+    M.torque.assign(groups, Vec3{});
+    const auto lin_lo = M.law_begin[static_cast<int>(LawId::LinearSpring)];
+    const auto lin_hi = M.law_begin[static_cast<int>(LawId::LinearSpringCdt) + 1];
+    M.linear_base = lin_lo;
+    M.lin.resize(lin_hi - lin_lo);
+    for (std::uint32_t k = lin_lo; k < lin_hi; ++k) {
+        const std::uint32_t p = M.particle[k];
+        M.lin[k - lin_lo] = linear_coefficients(table.get(P.material[p], walls[M.wall[k]].material),
+                                                P.radius[p], P.mass[p]);
+    }
+    ParticleRows& rows = M.rows;
+    rows.row.assign(n + 1, 0);
+    for (std::size_t k = 0; k < groups; ++k) ++rows.row[M.particle[k] + 1];
+    for (std::size_t p = 0; p < n; ++p) rows.row[p + 1] += rows.row[p];
+    rows.entry.resize(groups);
+    std::vector<std::uint32_t> fill(rows.row.begin(), rows.row.end() - 1);
+    for (std::size_t k = 0; k < groups; ++k) rows.entry[fill[M.particle[k]]++] = static_cast<std::uint32_t>(k);
+}
+
 void System::compute_forces(double history_dt, bool forces_preset, bool defer_wall_gather) {
-    const KernelContext ctx{particles, table, walls, history_dt};
+    const KernelContext ctx{particles, table, walls, history_dt, parallel_};
     ParticleStore& P = particles;
     const std::size_t n = P.size();
     Vec3* force = P.force.data();
     Vec3* torque = P.torque.data();
     const Vec3 g = gravity;
     if (!forces_preset) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_)
         for (std::size_t p = 0; p < n; ++p) {
             force[p] = P.mass[p] * g;
             torque[p] = Vec3{};
@@ -514,7 +681,7 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
                     static_cast<int>(std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
                 before += size;
             }
-#pragma omp parallel reduction(max : ratio)
+#pragma omp parallel reduction(max : ratio) if (parallel_)
             {
                 const int team = omp_get_num_threads();
                 const int tid = omp_get_thread_num();
@@ -537,21 +704,21 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
             ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
                                                          wall_contacts_.law_begin[l],
                                                          wall_contacts_.law_begin[l + 1]));
+    for (int l = 0; l < kLawCount; ++l)
+        if (mesh_contacts_.law_begin[l] < mesh_contacts_.law_begin[l + 1])
+            ratio = std::max(ratio, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
+                                                         mesh_contacts_.law_begin[l],
+                                                         mesh_contacts_.law_begin[l + 1]));
     if (!defer_wall_gather) {
-        const WallContacts& W = wall_contacts_;
-#pragma omp parallel for schedule(static)
-        for (std::size_t p = 0; p < n; ++p)
-            for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
-                force[p] += W.force[W.rows.entry[r]];
-                torque[p] += W.torque[W.rows.entry[r]];
-            }
+#pragma omp parallel for schedule(static) if (parallel_)
+        for (std::size_t p = 0; p < n; ++p) gather_wall_terms(p, force[p], torque[p]);
     }
     current_overlap_ratio_ = ratio;
     max_overlap_ratio_ = std::max(max_overlap_ratio_, ratio);
-    accumulate_wall_loads();
+    accumulate_wall_loads(history_dt);
 }
 
-void System::accumulate_wall_loads() {
+void System::accumulate_wall_loads(double load_dt) {
     for (Wall& w : walls) w.force = w.torque = Vec3{};
     const WallContacts& W = wall_contacts_;
     // Angular momentum balance: the wall receives -F about its origin plus the
@@ -562,6 +729,44 @@ void System::accumulate_wall_loads() {
         const Vec3& x = particles.position[W.particle[k]];
         w.force -= W.force[k];
         w.torque -= cross(x - w.origin, W.force[k]) + W.torque[k];
+    }
+    // Mesh contacts, in group order; per triangle, the magnitudes of the
+    // normal and tangential parts and their time integrals.
+    const MeshContacts& M = mesh_contacts_;
+    for (Wall& w : walls)
+        if (w.kind == geometry::PrimitiveKind::Mesh) {
+            std::fill(w.triangle_normal_force.begin(), w.triangle_normal_force.end(), 0.0);
+            std::fill(w.triangle_shear_force.begin(), w.triangle_shear_force.end(), 0.0);
+        }
+    for (std::size_t g = 0; g < M.size(); ++g) {
+        Wall& w = walls[M.wall[g]];
+        const Vec3& x = particles.position[M.particle[g]];
+        for (int s = 0; s < M.live[g]; ++s) {
+            const std::size_t slot = g * kMeshSlots + s;
+            const Vec3& f = M.slot_force[slot];
+            w.force -= f;
+            w.torque -= cross(x - w.origin, f) + M.slot_torque[slot];
+            const double fn = -dot(f, M.normal[slot]);  // > 0 when pushing the particle off
+            const double ft = norm(f + fn * M.normal[slot]);
+            const std::uint32_t t = M.triangle[slot];
+            w.triangle_normal_force[t] += std::fabs(fn);
+            w.triangle_shear_force[t] += ft;
+            w.triangle_normal_impulse[t] += std::fabs(fn) * load_dt;
+            w.triangle_shear_impulse[t] += ft * load_dt;
+        }
+    }
+}
+
+void System::gather_wall_terms(std::size_t p, Vec3& f, Vec3& t) const {
+    const WallContacts& W = wall_contacts_;
+    for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
+        f += W.force[W.rows.entry[r]];
+        t += W.torque[W.rows.entry[r]];
+    }
+    const MeshContacts& M = mesh_contacts_;
+    for (std::uint32_t r = M.rows.row[p]; r < M.rows.row[p + 1]; ++r) {
+        f += M.force[M.rows.entry[r]];
+        t += M.torque[M.rows.entry[r]];
     }
 }
 
@@ -583,6 +788,7 @@ std::size_t System::active_pair_contacts() const {
 std::size_t System::active_wall_contacts() const {
     std::size_t c = 0;
     for (double d : wall_contacts_.overlap) c += d > 0.0;
+    for (std::uint8_t live : mesh_contacts_.live) c += live;
     return c;
 }
 

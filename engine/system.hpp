@@ -52,6 +52,10 @@ public:
     Domain domain;
     NeighborSettings neighbor;
     double dt = 1e-5;
+    // Below this many particles every loop runs on one thread: waking a second
+    // costs more than it saves. Which thread runs what never changes the
+    // result, so this changes only speed (tests set 0 to exercise threads).
+    std::size_t min_parallel_particles = 2048;
     double time = 0.0;
     std::uint64_t step_count = 0;
 
@@ -67,6 +71,11 @@ public:
     ParticleId add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, double radius,
                           std::uint16_t material);
 
+    // Whether a sphere at x of radius r would touch any wall at its current
+    // pose (a mesh's triangles, or a primitive's features); the particle
+    // factories use it so fills and streams never start inside equipment.
+    bool overlaps_wall(const Vec3& x, double r) const;
+
     // Called at the start of every step with the step's end time, before the
     // drift; used by stream insertion. Particles it adds join this step.
     std::function<void(System&)> before_step;
@@ -81,6 +90,7 @@ public:
     std::size_t active_wall_contacts() const;
     const PairContacts& pairs() const { return pairs_; }
     const WallContacts& wall_contacts() const { return wall_contacts_; }
+    const MeshContacts& mesh_contacts() const { return mesh_contacts_; }
     const std::optional<NonFiniteReport>& nonfinite() const { return nonfinite_; }
     ParticleId next_id() const { return next_id_; }
 
@@ -94,18 +104,24 @@ private:
                      const std::vector<std::uint32_t>& cell_items, const std::array<int, 3>& dims,
                      const Vec3& grid_lo, double cell_size);
     void build_wall_contacts();
+    void build_mesh_contacts();
     // forces_preset: force = m g and torque = 0 were already set (by the drift).
     // defer_wall_gather: leave the wall-contact slots for the caller to add
     // (the closing kick does it in its own pass).
     void compute_forces(double history_dt, bool forces_preset = false, bool defer_wall_gather = false);
-    void accumulate_wall_loads();
+    // load_dt: time the loads act for (per-triangle impulses; 0 = none).
+    void accumulate_wall_loads(double load_dt);
+    // Adds particle p's wall and mesh contact terms in slot order.
+    void gather_wall_terms(std::size_t p, Vec3& f, Vec3& t) const;
     bool report_nonfinite();
     double domain_reach() const;
 
     PairContacts pairs_;
     std::array<int, 3> grid_axes_{0, 1, 2};
-    std::vector<int> layer_owner_;  // scratch: thread of each layer in the current phase  // cell numbering: fastest .. slowest axis
+    std::vector<int> layer_owner_;
+    bool parallel_ = false;  // at least min_parallel_particles at the last rebuild  // scratch: thread of each layer in the current phase  // cell numbering: fastest .. slowest axis
     WallContacts wall_contacts_;
+    MeshContacts mesh_contacts_;
     std::vector<Vec3> reference_position_;  // positions at the last rebuild
     double reference_time_ = 0.0;
     double max_displacement2_ = 0.0;

@@ -14,7 +14,9 @@
 
 namespace grist::geometry {
 
-enum class PrimitiveKind : std::uint8_t { Plane, Box, Cylinder };
+// Mesh: a triangle mesh (mesh.hpp); its contacts come from sphere_mesh.hpp,
+// not from the per-feature distances below.
+enum class PrimitiveKind : std::uint8_t { Plane, Box, Cylinder, Mesh };
 
 // Distance from a sphere centre to one feature of a primitive, in the body
 // frame. `distance` > radius means no contact; `normal` points from the centre

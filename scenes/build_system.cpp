@@ -85,11 +85,181 @@ double estimate_impact_speed(const Scene& scene) {
         double reach = 0.0;
         if (w.kind == WallKind::Cylinder) reach = std::hypot(w.radius, 0.5 * w.length) + norm(w.center - w.motion.rotation_point);
         if (w.kind == WallKind::Box) reach = 0.5 * norm(w.max - w.min) + norm(0.5 * (w.min + w.max) - w.motion.rotation_point);
-        if (w.kind == WallKind::Plane) reach = norm(span);
+        if (w.kind == WallKind::Plane || w.kind == WallKind::Mesh) reach = norm(span);
         v = std::max(v, norm(w.motion.velocity) + std::fabs(w.motion.rotation_speed) * reach);
     }
     for (const ParticleSourceDef& s : scene.particles) v = std::max(v, norm(s.velocity) + std::sqrt(2.0 * g * height));
     return std::max(v, 0.1);
+}
+
+// The general motion of a wall, its terms in the order scene_def.hpp states.
+Motion to_engine(const MotionDef& m, const Vec3& reference) {
+    Motion motion(reference);
+    const double stop = m.stop >= 1e300 ? std::numeric_limits<double>::infinity() : m.stop;
+    auto add = [&](MotionTerm term) { motion.add(term.active_between(m.start, stop)); };
+    const Vec3 axis = unit_or_zero(m.rotation_axis);
+    if (!m.speed_table_times.empty())
+        add(MotionTerm::tabulated_rotation(axis, m.rotation_point, m.speed_table_times, m.speed_table_speeds));
+    else if (m.rotation_speed != 0.0)
+        add(MotionTerm::rotation(axis, m.rotation_point, m.rotation_speed));
+    if (m.angular_oscillation) {
+        const OscillationDef& o = *m.angular_oscillation;
+        add(MotionTerm::angular_oscillation(o.axis, o.point, o.amplitude, o.frequency, o.phase));
+    }
+    if (norm2(m.velocity) > 0.0) add(MotionTerm::translation(m.velocity));
+    if (m.oscillation) {
+        const OscillationDef& o = *m.oscillation;
+        add(MotionTerm::oscillation(o.direction, o.amplitude, o.frequency, o.phase));
+    }
+    if (!m.path_times.empty()) add(MotionTerm::waypoints(m.path_times, m.path_displacements));
+    return motion;
+}
+
+// A mesh wall: the file read with its placement, re-centred so that its body
+// frame sits at the body's centre of mass (dynamic bodies: the torque Bullet
+// needs is about it) or else at its bounding-box centre (a short lever for
+// the motion bound of the neighbour skin).
+Wall build_mesh_wall(const WallDef& w, BuiltScene& built) {
+    SourceLocation file_where = w.where;
+    file_where.key_path += ".file";
+    geometry::MeshPlacement placement;
+    placement.scale = w.placement.scale;
+    placement.rotation = rotation_about_axis(unit_or_zero(w.placement.rotate_axis), w.placement.rotate_angle);
+    placement.translation = w.placement.translate;
+    geometry::TriangleMesh placed = [&] {
+        try {
+            return geometry::load_mesh(w.file, placement);
+        } catch (const geometry::MeshError& e) {
+            throw BuildError(file_where, e.what());
+        }
+    }();
+    const geometry::MeshReport& rep = placed.report();
+    Vec3 centre = 0.5 * (rep.bounds_lo + rep.bounds_hi);
+    if (w.body) {
+        if (w.body->center_of_mass)
+            centre = *w.body->center_of_mass;
+        else if (rep.has_mass_properties)
+            centre = rep.centroid;
+    }
+    std::vector<Vec3> vertices = placed.vertices();
+    for (Vec3& v : vertices) v -= centre;
+    std::vector<std::array<std::uint32_t, 3>> triangles(placed.triangle_count());
+    for (std::uint32_t t = 0; t < placed.triangle_count(); ++t) triangles[t] = placed.triangle(t);
+    auto mesh = std::make_shared<const geometry::TriangleMesh>(
+        geometry::TriangleMesh::from_triangles(vertices, triangles, 0.0));
+    std::ostringstream note;
+    note << "mesh '" << w.name << "' (" << w.file << "): " << rep.triangles << " triangles, " << rep.vertices
+         << " vertices";
+    if (rep.degenerate_triangles) note << ", " << rep.degenerate_triangles << " degenerate triangles dropped";
+    if (rep.open_edges) note << ", " << rep.open_edges << " open edges";
+    if (rep.non_manifold_edges) note << ", " << rep.non_manifold_edges << " non-manifold edges";
+    built.mesh_notes.push_back(note.str());
+    built.mesh_reports.push_back(rep);
+    return Wall::triangle_mesh(w.name, std::move(mesh), Mat3::identity(), centre);
+}
+
+// Parallel-axis theorem: inertia about a point displaced by d from the
+// centroid, I = I_c + m (|d|^2 1 - d d^T).
+Mat3 shift_inertia(const Mat3& about_centroid, double mass, const Vec3& d) {
+    Mat3 out = about_centroid;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) out.m[i][j] += mass * ((i == j ? norm2(d) : 0.0) - d[i] * d[j]);
+    return out;
+}
+
+// The Bullet bodies behind walls with a `body`, their joints and springs,
+// and the links that couple them to the DEM walls.
+void add_bodies(const Scene& scene, BuiltScene& built, coupling::Simulation& sim) {
+    using coupling::BodyKind;
+    System& system = sim.dem;
+    sim.rigid.set_gravity(scene.gravity);
+    int rigid_every = 0;
+    std::size_t mesh_index = 0;
+    for (std::size_t k = 0; k < scene.walls.size(); ++k) {
+        const WallDef& w = scene.walls[k];
+        const geometry::MeshReport* rep = w.kind == WallKind::Mesh ? &built.mesh_reports[mesh_index++] : nullptr;
+        if (!w.body) continue;
+        const BodyDef& b = *w.body;
+        Wall& wall = system.walls[k];
+        coupling::BodySpec spec;
+        spec.name = w.name;
+        spec.kind = b.kind == BodyKindDef::Static      ? BodyKind::Static
+                    : b.kind == BodyKindDef::Kinematic ? BodyKind::Kinematic
+                                                       : BodyKind::Dynamic;
+        spec.rotation = wall.rotation;
+        spec.com_position = wall.origin;
+        spec.gravity = b.gravity;
+        spec.external_force = b.force;
+        spec.external_torque = b.torque;
+        if (spec.kind == BodyKind::Dynamic) {
+            SourceLocation where = b.where;
+            double mass = b.mass.value_or(0.0);
+            if (!b.mass && b.density) {
+                if (!rep || !rep->has_mass_properties)
+                    throw BuildError(where, "density needs a closed (watertight) mesh to take the volume from; "
+                                            "give mass and inertia instead");
+                mass = *b.density * rep->enclosed_volume;
+            }
+            spec.mass = mass;
+            if (b.inertia) {
+                spec.inertia = Mat3{{{b.inertia->x, 0, 0}, {0, b.inertia->y, 0}, {0, 0, b.inertia->z}}};
+            } else if (rep && rep->has_mass_properties) {
+                // Mesh inertia at unit density about its centroid, scaled to
+                // the body's mass, then moved to the body's centre of mass
+                // (the wall origin).
+                const double density = mass / rep->enclosed_volume;
+                Mat3 about_centroid = rep->inertia_about_centroid;
+                for (auto& row : about_centroid.m)
+                    for (double& c : row) c *= density;
+                spec.inertia = shift_inertia(about_centroid, mass, wall.origin - rep->centroid);
+            } else {
+                throw BuildError(where, "a dynamic body needs inertia (its mesh is not closed, or it is not a mesh)");
+            }
+            spec.velocity = b.velocity;
+            spec.angular_velocity = b.angular_velocity;
+            wall.externally_driven = true;
+            wall.set_pose(wall.rotation, wall.origin, b.velocity, b.angular_velocity);
+        }
+        coupling::BodyId id;
+        try {
+            id = sim.rigid.add_body(spec);
+        } catch (const std::invalid_argument& e) {
+            throw BuildError(b.where, e.what());
+        }
+        sim.links.push_back({id, k, spec.kind});
+        if (b.joint.kind != JointKindDef::None) {
+            coupling::JointSpec joint;
+            joint.name = w.name + " joint";
+            joint.body = id;
+            joint.kind = b.joint.kind == JointKindDef::Hinge    ? coupling::JointKind::Hinge
+                         : b.joint.kind == JointKindDef::Slider ? coupling::JointKind::Slider
+                                                                 : coupling::JointKind::Fixed;
+            joint.pivot = b.joint.kind == JointKindDef::Hinge ? b.joint.point : wall.origin;
+            joint.axis = b.joint.axis;
+            joint.limited = b.joint.lower.has_value() && b.joint.upper.has_value();
+            joint.lower = b.joint.lower.value_or(0.0);
+            joint.upper = b.joint.upper.value_or(0.0);
+            try {
+                sim.rigid.add_joint(joint);
+                if (b.joint.kind == JointKindDef::Slider && (b.joint.stiffness > 0.0 || b.joint.damping > 0.0)) {
+                    coupling::SpringSpec spring;
+                    spring.name = w.name + " spring";
+                    spring.body = id;
+                    spring.body_anchor = wall.origin;
+                    spring.base_anchor = wall.origin;
+                    spring.axis = b.joint.axis;
+                    spring.stiffness = b.joint.stiffness;
+                    spring.damping = b.joint.damping;
+                    spring.rest_length = b.joint.rest;
+                    sim.rigid.add_spring(spring);
+                }
+            } catch (const std::invalid_argument& e) {
+                throw BuildError(b.where, e.what());
+            }
+        }
+        rigid_every = std::max(rigid_every, b.rigid_every);
+    }
+    if (rigid_every > 0) sim.rigid.set_rigid_every(rigid_every);
 }
 
 double smallest_radius(const ParticleSourceDef& s, const System& system, std::size_t first) {
@@ -217,12 +387,20 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             case WallKind::Cylinder:
                 wall = Wall::cylinder(w.name, w.center, unit_or_zero(w.axis), w.radius, w.length, w.caps);
                 break;
+            case WallKind::Mesh: wall = build_mesh_wall(w, built); break;
         }
         wall.material = material_index(built.material_names, w.material);
-        wall.motion.velocity = w.motion.velocity;
-        wall.motion.angular_velocity = w.motion.rotation_speed * unit_or_zero(w.motion.rotation_axis);
-        wall.motion.rotation_point = w.motion.rotation_point;
+        if (w.motion.constant()) {
+            wall.motion.velocity = w.motion.velocity;
+            wall.motion.angular_velocity = w.motion.rotation_speed * unit_or_zero(w.motion.rotation_axis);
+            wall.motion.rotation_point = w.motion.rotation_point;
+        } else {
+            wall.profile = to_engine(w.motion, wall.origin0);
+        }
+        wall.set_conveyor_velocity(w.conveyor_velocity);
         wall.set_time(0.0);
+        wall.rotation_at_rebuild = wall.rotation;
+        wall.origin_at_rebuild = wall.origin;
         system.walls.push_back(wall);
         if (std::find(wall_materials.begin(), wall_materials.end(), wall.material) == wall_materials.end())
             wall_materials.push_back(wall.material);
@@ -344,7 +522,9 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
     } else {
         system.dt = built.estimate.recommended;
     }
+    add_bodies(scene, built, sim);
     system.initialize();
+    sim.initialize();
     return built;
 }
 

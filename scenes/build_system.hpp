@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "factories.hpp"
+#include "mesh.hpp"
 #include "scene_def.hpp"
 #include "simulation.hpp"
 #include "timestep.hpp"
@@ -35,6 +36,10 @@ struct BuiltScene {
     bool dt_auto = true;
     std::vector<std::string> material_names;
     std::vector<std::string> warnings;
+    // One line per mesh wall (triangles, vertices, what was dropped or is
+    // open), for `grist check` and the run log, and the full reports.
+    std::vector<std::string> mesh_notes;
+    std::vector<geometry::MeshReport> mesh_reports;
 };
 
 BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim,

@@ -293,8 +293,8 @@ void write_particles_vtp(const fs::path& file, const ParticleStore& p, double ti
 
 PvdSeries::PvdSeries(fs::path pvd_file) : path_(std::move(pvd_file)) {}
 
-void PvdSeries::add(double time, const std::string& relative_file) {
-    frames_.push_back({time, relative_file});
+void PvdSeries::add(double time, const std::string& relative_file, int part) {
+    frames_.push_back({time, relative_file, part});
     std::string text;
     text.reserve(160 + frames_.size() * (80 + relative_file.size()));
     text += "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n";
@@ -302,7 +302,9 @@ void PvdSeries::add(double time, const std::string& relative_file) {
     for (const Frame& f : frames_) {
         text += "    <DataSet timestep=\"";
         append_number(text, f.time);
-        text += "\" group=\"\" part=\"0\" file=\"";
+        text += "\" group=\"\" part=\"";
+        text += std::to_string(f.part);
+        text += "\" file=\"";
         append_xml_attribute(text, f.file);
         text += "\"/>\n";
     }

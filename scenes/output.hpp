@@ -55,11 +55,12 @@ public:
     struct Frame {
         double time;
         std::string file;
+        int part = 0;  // several files at one time: one part (block) each
     };
 
     explicit PvdSeries(std::filesystem::path pvd_file);
 
-    void add(double time, const std::string& relative_file);
+    void add(double time, const std::string& relative_file, int part = 0);
 
     const std::filesystem::path& path() const { return path_; }
     const std::vector<Frame>& frames() const { return frames_; }

@@ -17,6 +17,7 @@
 
 #include "build_system.hpp"
 #include "factories.hpp"
+#include "mesh_output.hpp"
 #include "output.hpp"
 #include "scene_loader.hpp"
 
@@ -106,12 +107,13 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
 // have left next to them.
 void remove_previous_outputs(const fs::path& dir) {
     std::error_code ec;
-    for (const std::string name : {"summary.json", "particles.pvd", "series.csv", "walls.csv",
+    for (const std::string name : {"summary.json", "particles.pvd", "geometry.pvd", "series.csv", "walls.csv",
                                    "kinetic_energy.png", "final_particles.csv"})
         for (const char* suffix : {"", ".tmp"}) fs::remove(dir / (name + suffix), ec);
     for (const char* name : {"kinetic_energy.png.tmp.gp", "kinetic_energy.png.tmp.log"})
         fs::remove(dir / name, ec);
     fs::remove_all(dir / "particles", ec);
+    fs::remove_all(dir / "geometry", ec);
 }
 
 std::string nonfinite_message(const NonFiniteReport& r) {
@@ -240,10 +242,26 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     output::PvdSeries pvd(out / "particles.pvd");
     output::TimeSeriesCsv series(out / "series.csv", {"time", "particles", "kinetic_energy",
                                                       "contacts", "max_overlap_over_radius"});
-    std::vector<std::string> wall_columns{"time"};
+    // Walls that move (prescribed motion or a Bullet body) also get their
+    // origin's position and velocity.
+    std::vector<std::uint8_t> wall_moves;
     for (const Wall& w : dem.walls)
+        wall_moves.push_back(w.externally_driven || w.profile.moving() || w.motion.moving());
+    std::vector<std::string> wall_columns{"time"};
+    for (std::size_t k = 0; k < dem.walls.size(); ++k) {
+        const Wall& w = dem.walls[k];
         for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"}) wall_columns.push_back(w.name + c);
+        if (wall_moves[k])
+            for (const char* c : {"_x", "_y", "_z", "_vx", "_vy", "_vz"}) wall_columns.push_back(w.name + c);
+    }
     output::TimeSeriesCsv wall_series(out / "walls.csv", wall_columns);
+    bool any_mesh = false;
+    for (const Wall& w : dem.walls) any_mesh |= w.kind == geometry::PrimitiveKind::Mesh;
+    std::optional<output::PvdSeries> geometry_pvd;
+    if (any_mesh) {
+        fs::create_directories(out / "geometry");
+        geometry_pvd.emplace(out / "geometry.pvd");
+    }
 
     int frame = 0;
     double last_frame_time = -1.0;
@@ -252,6 +270,17 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         std::snprintf(name, sizeof name, "particles/particles_%06d.vtp", frame++);
         output::write_particles_vtp(out / name, dem.particles, dem.time);
         pvd.add(dem.time, name);
+        if (geometry_pvd) {
+            // One file per mesh wall; ParaView shows each "part" as its own block.
+            int part = 0;
+            for (const Wall& w : dem.walls) {
+                if (w.kind != geometry::PrimitiveKind::Mesh) continue;
+                char file[96];
+                std::snprintf(file, sizeof file, "geometry/%.60s_%06d.vtp", w.name.c_str(), frame - 1);
+                output::write_mesh_vtp(out / file, w, dem.time);
+                geometry_pvd->add(dem.time, file, part++);
+            }
+        }
         last_frame_time = dem.time;
     };
     double last_log_time = -1.0;
@@ -261,8 +290,14 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                         static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
                         dem.current_max_overlap_ratio()});
         std::vector<double> row{dem.time};
-        for (const Wall& w : dem.walls)
+        for (std::size_t k = 0; k < dem.walls.size(); ++k) {
+            const Wall& w = dem.walls[k];
             for (double v : {w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z}) row.push_back(v);
+            if (wall_moves[k])
+                for (double v : {w.origin.x, w.origin.y, w.origin.z, w.velocity_now.x, w.velocity_now.y,
+                                 w.velocity_now.z})
+                    row.push_back(v);
+        }
         wall_series.add_row(row);
     };
 

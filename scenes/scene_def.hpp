@@ -43,14 +43,86 @@ struct InteractionDefScene {
     SourceLocation where;
 };
 
+// Prescribed motion. The constant part (velocity, rotation) is what every
+// wall kind had from the start; the optional profiles below make it a
+// general engine Motion (engine/motion.hpp), whose terms are composed in
+// this fixed order: rotation (constant speed or speed table), angular
+// oscillation, then translation (velocity), oscillation, path. Rotations
+// therefore turn the body about axes that the later translations carry
+// along (a drum spinning on a shaking table). Each profile may be limited
+// to a time window [start, stop).
+struct OscillationDef {
+    Vec3 direction{1, 0, 0};  // translation: direction (unit after validation)
+    Vec3 axis{0, 0, 1};       // angular: axis (unit after validation)
+    Vec3 point{};             // angular: a point on the axis, m
+    double amplitude = 0.0;   // m (translation) or rad (angular)
+    double frequency = 0.0;   // Hz, > 0
+    double phase = 0.0;       // rad
+};
+
 struct MotionDef {
     Vec3 velocity{};              // m/s
     Vec3 rotation_axis{0, 0, 1};  // unit after validation
     Vec3 rotation_point{};        // m
     double rotation_speed = 0.0;  // rad/s (signed, right-hand rule about the axis)
+    // rotation.speed_table: [[t, omega], ...], t strictly increasing (s,
+    // rad/s); replaces rotation.speed when given.
+    std::vector<double> speed_table_times, speed_table_speeds;
+    std::optional<OscillationDef> oscillation;          // motion.oscillation
+    std::optional<OscillationDef> angular_oscillation;  // motion.angular_oscillation
+    // motion.path: [[t, dx, dy, dz], ...] displacement waypoints (s, m),
+    // t strictly increasing, linear in between, held outside.
+    std::vector<double> path_times;
+    std::vector<Vec3> path_displacements;
+    double start = 0.0;   // s, motion.start: the whole motion begins here
+    double stop = 1e300;  // s, motion.stop: and holds its pose from here
+    // True when only the constant velocity and rotation are used.
+    bool constant() const {
+        return speed_table_times.empty() && !oscillation && !angular_oscillation && path_times.empty() &&
+               start == 0.0 && stop == 1e300;
+    }
 };
 
-enum class WallKind { Plane, Box, Cylinder };
+// A Bullet rigid body behind a wall (walls[].body). Without it a wall is a
+// boundary with prescribed motion only.
+enum class BodyKindDef { Static, Kinematic, Dynamic };
+enum class JointKindDef { None, Hinge, Slider, Fixed };
+
+struct JointDef {
+    JointKindDef kind = JointKindDef::None;
+    Vec3 axis{0, 0, 1};       // hinge / slider axis, world (unit after validation)
+    Vec3 point{};             // hinge: a point on the axis, world, m
+    std::optional<double> lower, upper;  // limits: rad (hinge) or m (slider)
+    // Linear spring-damper along the slider axis (slider only): F = -k (s - rest) - c s_dot.
+    double stiffness = 0.0;   // N/m
+    double damping = 0.0;     // N s/m
+    double rest = 0.0;        // m, slider position where the spring is relaxed
+};
+
+struct BodyDef {
+    BodyKindDef kind = BodyKindDef::Dynamic;
+    std::optional<double> mass;      // kg; or from density x mesh volume
+    std::optional<double> density;   // kg/m^3 (mesh walls with a closed mesh)
+    std::optional<Vec3> center_of_mass;  // m, world at t = 0; default: the mesh's centroid
+    std::optional<Vec3> inertia;     // kg m^2, principal moments about the centre of mass in world axes at t = 0; default: from the mesh
+    bool gravity = true;
+    Vec3 force{};   // N, constant external load through the centre of mass
+    Vec3 torque{};  // N m
+    Vec3 velocity{}, angular_velocity{};  // initial, m/s and rad/s
+    JointDef joint;
+    int rigid_every = 1;  // Bullet steps once every this many DEM steps
+    SourceLocation where;
+};
+
+enum class WallKind { Plane, Box, Cylinder, Mesh };
+
+// Placement of a mesh file: x = rotation(scale x_file) + translate.
+struct MeshPlacementDef {
+    double scale = 1.0;            // file unit -> m (0.001 for a file in mm)
+    Vec3 rotate_axis{0, 0, 1};     // unit after validation
+    double rotate_angle = 0.0;     // rad
+    Vec3 translate{};              // m
+};
 
 struct WallDef {
     std::string name;
@@ -67,7 +139,14 @@ struct WallDef {
     double radius = 0.0;
     double length = 0.0;
     bool caps = true;
+    // mesh: STL, OBJ or PLY, path resolved against the scene's folder
+    std::string file;
+    MeshPlacementDef placement;
+    // Conveyor (moving-plane model, force-laws.md 6.10): in-plane surface
+    // velocity, world frame at t = 0, used only inside the contact law.
+    Vec3 conveyor_velocity{};
     MotionDef motion;
+    std::optional<BodyDef> body;
     SourceLocation where;
 };
 

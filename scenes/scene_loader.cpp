@@ -219,6 +219,9 @@ class MapReader {
     std::optional<Val> get(const std::string& key) const;
     bool has(const std::string& key) const { return get(key).has_value(); }
     std::optional<Val> require(const std::string& key, const std::string& hint);
+    // Reports a problem of the map as a whole (e.g. "exactly one of a or b"),
+    // where require() would report its missing keys.
+    void error_here(std::string message);
     // `allowed` are the keys valid here; `known` (a superset, optional) the
     // keys valid for other kinds of this item, named in a clearer message.
     void check_keys(const Keys& allowed, const std::string& kind = {}, const Keys& known = {});
@@ -277,6 +280,10 @@ class Loader {
     std::optional<Vec3> vec3(const Val& v);
     std::optional<Vec3> direction(const Val& v);
     std::optional<std::vector<Val>> list(const Val& v, const std::string& of_what);
+    std::optional<std::vector<std::vector<double>>> table(const Val& v, std::size_t width,
+                                                          const std::string& row,
+                                                          const std::string& units);
+    std::optional<std::string> existing_file(const Val& v, const std::string& kind_text);
     std::optional<std::string> material_ref(const Val& v);
     void check_min_below_max(const Val& min_v, const Vec3& lo, const Vec3& hi);
     void unique_name(std::map<std::string, NameUse>& seen, const std::string& kind,
@@ -289,7 +296,13 @@ class Loader {
     void read_materials(const Val& v, Scene& s);
     void read_interactions(const Val& v, Scene& s);
     void read_wall(const Val& item, std::size_t k, Scene& s);
+    void read_mesh(MapReader& m, WallDef& d);
     void read_motion(const Val& v, MotionDef& m);
+    void read_rotation(const Val& v, MotionDef& m);
+    void read_oscillation(const Val& v, OscillationDef& o, bool angular);
+    void read_body(const Val& v, WallDef& w, const std::optional<Val>& motion,
+                   const std::optional<std::string>& type);
+    void read_joint(const Val& v, JointDef& j);
     void read_particles(const Val& item, std::size_t k, Scene& s);
     void read_region(const Val& v, RegionDef& r);
     void read_distribution(const Val& v, SizeDistributionDef& d);
@@ -348,6 +361,11 @@ std::optional<Val> MapReader::require(const std::string& key, const std::string&
             at, child_path(self_.path, key),
             "missing required key '" + key + "'" + (hint.empty() ? "" : " (" + hint + ")"));
     return v;
+}
+
+void MapReader::error_here(std::string message) {
+    const YAML::Mark at = self_.node.Mark().is_null() ? YAML::Mark::null_mark() : self_.key_mark;
+    loader_.error(at, self_.path, std::move(message));
 }
 
 void MapReader::check_keys(const Keys& allowed, const std::string& kind, const Keys& known) {
@@ -522,6 +540,80 @@ std::optional<std::vector<Val>> Loader::list(const Val& v, const std::string& of
         const YAML::Mark m =
             (item.IsNull() && !item.Mark().is_null()) ? value_mark(v) : item.Mark();
         out.push_back({item, v.path + "[" + std::to_string(i) + "]", m});
+    }
+    return out;
+}
+
+// A table of rows [t, ...] of `width` numbers each, at least 2 rows, the
+// first column (a time) strictly increasing. `row` names a row ("[t, omega]"),
+// `units` its units ("s, rad/s").
+std::optional<std::vector<std::vector<double>>> Loader::table(const Val& v, std::size_t width,
+                                                              const std::string& row,
+                                                              const std::string& units) {
+    const std::string row_text = row + " (" + units + ")";
+    const auto rows = list(v, "rows " + row_text);
+    if (!rows) return std::nullopt;
+    bool ok = true;
+    if (rows->size() < 2) {
+        error_at(v, leaf(v.path) + " needs at least 2 rows " + row_text + ", got " +
+                        std::to_string(rows->size()));
+        ok = false;
+    }
+    std::vector<std::vector<double>> out;
+    std::optional<double> previous;  // time of the last well-formed row
+    for (const Val& r : *rows) {
+        if (!r.node.IsSequence() || r.node.size() != width) {
+            error_at(r, "expected a row " + row + " of " + std::to_string(width) +
+                            " numbers, got " + describe(r.node));
+            ok = false;
+            continue;
+        }
+        std::vector<double> values(width, 0.0);
+        bool row_ok = true;
+        for (std::size_t k = 0; k < width; ++k) {
+            const Val e{r.node[k], r.path + "[" + std::to_string(k) + "]", value_mark(r)};
+            if (const auto x = number(e, k == 0 ? "a time (s)" : "a number"))
+                values[k] = *x;
+            else
+                row_ok = false;
+        }
+        if (!row_ok) {
+            ok = false;
+            continue;
+        }
+        if (previous && !(values[0] > *previous)) {
+            const Val t{r.node[0], r.path + "[0]", value_mark(r)};
+            error_at(t, "time " + num_text(values[0]) + " must be > the previous row's time " +
+                            num_text(*previous) + " (times strictly increasing)");
+            ok = false;
+        }
+        previous = values[0];
+        out.push_back(std::move(values));
+    }
+    if (!ok) return std::nullopt;
+    return out;
+}
+
+// A file named relative to the scene's folder (unless absolute): the resolved
+// path, with a diagnostic when it is empty, missing, a directory or unreadable.
+// `kind_text` names what it should be ("a CSV file").
+std::optional<std::string> Loader::existing_file(const Val& v, const std::string& kind_text) {
+    const auto x = text(v, kind_text + " path");
+    if (!x) return std::nullopt;
+    if (x->empty()) {
+        error_at(v, "file must name " + kind_text);
+        return std::nullopt;
+    }
+    const fs::path p(*x);
+    const fs::path resolved = p.is_absolute() ? p : (fs::path(directory_) / p).lexically_normal();
+    const std::string out = resolved.string();
+    std::error_code ec;
+    if (!fs::exists(resolved, ec)) {
+        error_at(v, "file '" + *x + "' does not exist (looked for '" + out + "')");
+    } else if (fs::is_directory(resolved, ec)) {
+        error_at(v, "file '" + *x + "' is a directory, not " + kind_text);
+    } else if (std::ifstream in(resolved); !in) {
+        error_at(v, "file '" + *x + "' cannot be read");
     }
     return out;
 }
@@ -708,33 +800,302 @@ void Loader::read_interactions(const Val& v, Scene& s) {
     }
 }
 
-void Loader::read_motion(const Val& v, MotionDef& md) {
-    MapReader m(*this, v, "a map with velocity, rotation");
+void Loader::read_rotation(const Val& v, MotionDef& md) {
+    MapReader r(*this, v, "a map with axis, point, speed or speed_table");
+    if (!r.ok()) return;
+    r.check_keys({"axis", "point", "speed", "speed_table"});
+    if (auto a = r.require("axis", "rotation axis, a non-zero 3-vector"))
+        if (auto x = direction(*a)) md.rotation_axis = *x;
+    if (auto a = r.get("point"))
+        if (auto x = vec3(*a)) md.rotation_point = *x;
+    const auto speed = r.get("speed"), speed_table = r.get("speed_table");
+    if (speed && speed_table) {
+        error_key(*speed_table, "give either speed or speed_table, not both");
+        return;
+    }
+    if (!speed && !speed_table) {
+        r.error_here(
+            "missing 'speed' or 'speed_table' (exactly one is required: a constant speed in "
+            "rad/s, or rows [t, omega] in s, rad/s)");
+        return;
+    }
+    if (speed) {
+        if (auto x = number(*speed, "a number (rad/s)")) md.rotation_speed = *x;
+    } else if (auto rows = table(*speed_table, 2, "[t, omega]", "s, rad/s")) {
+        for (const auto& row : *rows) {
+            md.speed_table_times.push_back(row[0]);
+            md.speed_table_speeds.push_back(row[1]);
+        }
+    }
+}
+
+void Loader::read_oscillation(const Val& v, OscillationDef& o, bool angular) {
+    MapReader m(*this, v,
+                angular ? "a map with axis, point, amplitude, frequency, phase"
+                        : "a map with direction, amplitude, frequency, phase");
     if (!m.ok()) return;
-    m.check_keys({"velocity", "rotation"});
+    if (angular) {
+        m.check_keys({"axis", "point", "amplitude", "frequency", "phase"});
+        if (auto n = m.require("axis", "a non-zero 3-vector"))
+            if (auto x = direction(*n)) o.axis = *x;
+        if (auto n = m.get("point"))
+            if (auto x = vec3(*n)) o.point = *x;
+    } else {
+        m.check_keys({"direction", "amplitude", "frequency", "phase"});
+        if (auto n = m.require("direction", "a non-zero 3-vector"))
+            if (auto x = direction(*n)) o.direction = *x;
+    }
+    const std::string amplitude_unit = angular ? "rad" : "m";
+    if (auto n = m.require("amplitude", amplitude_unit + ", >= 0"))
+        if (auto x = non_negative(*n, amplitude_unit)) o.amplitude = *x;
+    if (auto n = m.require("frequency", "Hz, > 0"))
+        if (auto x = positive(*n, "Hz")) o.frequency = *x;
+    if (auto n = m.get("phase"))
+        if (auto x = number(*n, "a number (rad)")) o.phase = *x;
+}
+
+void Loader::read_motion(const Val& v, MotionDef& md) {
+    MapReader m(*this, v,
+                "a map with velocity, rotation, oscillation, angular_oscillation, path, start, "
+                "stop");
+    if (!m.ok()) return;
+    m.check_keys(
+        {"velocity", "rotation", "oscillation", "angular_oscillation", "path", "start", "stop"});
     if (auto n = m.get("velocity"))
         if (auto x = vec3(*n)) md.velocity = *x;
-    if (auto n = m.get("rotation")) {
-        MapReader r(*this, *n, "a map with axis, point, speed");
-        if (!r.ok()) return;
-        r.check_keys({"axis", "point", "speed"});
-        if (auto a = r.require("axis", "rotation axis, a non-zero 3-vector"))
-            if (auto x = direction(*a)) md.rotation_axis = *x;
-        if (auto a = r.get("point"))
-            if (auto x = vec3(*a)) md.rotation_point = *x;
-        if (auto a = r.require("speed", "rad/s, signed by the right-hand rule"))
-            if (auto x = number(*a, "a number (rad/s)")) md.rotation_speed = *x;
+    if (auto n = m.get("rotation")) read_rotation(*n, md);
+    if (auto n = m.get("oscillation")) read_oscillation(*n, md.oscillation.emplace(), false);
+    if (auto n = m.get("angular_oscillation"))
+        read_oscillation(*n, md.angular_oscillation.emplace(), true);
+    if (auto n = m.get("path")) {
+        if (auto rows = table(*n, 4, "[t, dx, dy, dz]", "s, m")) {
+            for (const auto& row : *rows) {
+                md.path_times.push_back(row[0]);
+                md.path_displacements.push_back({row[1], row[2], row[3]});
+            }
+        }
     }
+    std::optional<double> start = 0.0;
+    if (auto n = m.get("start")) {
+        start = non_negative(*n, "s");
+        if (start) md.start = *start;
+    }
+    if (auto n = m.get("stop")) {
+        const auto x = number(*n, "a number (s)");
+        if (x && start && !(*x > *start))
+            error_at(*n,
+                     "stop " + n->node.Scalar() + " must be > start " + num_text(*start) + " (s)");
+        else if (x)
+            md.stop = *x;
+    }
+}
+
+void Loader::read_mesh(MapReader& m, WallDef& d) {
+    if (auto n = m.require("file", "an STL, OBJ or PLY file, relative to the scene's folder")) {
+        // The format is checked first: a CAD model needs exporting whether it is there or not.
+        std::string ext;
+        if (n->node.IsScalar())
+            for (char c : fs::path(n->node.Scalar()).extension().string()) ext += lower(c);
+        const std::string given = n->node.IsScalar() ? n->node.Scalar() : std::string();
+        if (n->node.IsScalar() && !given.empty() &&
+            (ext == ".step" || ext == ".stp" || ext == ".igs" || ext == ".iges")) {
+            error_at(*n, "file '" + given +
+                             "' is a CAD model (STEP/IGES), which grist does not read; export "
+                             "the part from the CAD tool as a triangle mesh (STL, OBJ or PLY) "
+                             "and name that file here");
+        } else if (n->node.IsScalar() && !given.empty() && ext != ".stl" && ext != ".obj" &&
+                   ext != ".ply") {
+            error_at(*n, "file '" + given + "' " +
+                             (ext.empty() ? std::string("has no extension")
+                                          : "has the extension '" + ext + "'") +
+                             "; a mesh wall reads .stl, .obj or .ply files");
+        } else if (auto x = existing_file(*n, "an STL, OBJ or PLY mesh file")) {
+            d.file = *x;
+        }
+    }
+    if (auto n = m.get("scale"))
+        if (auto x = positive(*n, "file unit to m, e.g. 0.001 for a file in mm"))
+            d.placement.scale = *x;
+    if (auto n = m.get("rotate")) {
+        MapReader r(*this, *n, "a map with axis and angle (rad)");
+        if (r.ok()) {
+            r.check_keys({"axis", "angle"});
+            if (auto a = r.require("axis", "a non-zero 3-vector"))
+                if (auto x = direction(*a)) d.placement.rotate_axis = *x;
+            if (auto a = r.require("angle", "rad, right-hand rule about the axis"))
+                if (auto x = number(*a, "a number (rad)")) d.placement.rotate_angle = *x;
+        }
+    }
+    if (auto n = m.get("translate"))
+        if (auto x = vec3(*n)) d.placement.translate = *x;
+}
+
+void Loader::read_joint(const Val& v, JointDef& j) {
+    MapReader m(*this, v, "a joint (a map with type: hinge, slider or fixed, ...)");
+    if (!m.ok()) return;
+    const Keys hinge = {"type", "axis", "point", "limits"};
+    const Keys slider = {"type", "axis", "limits", "stiffness", "damping", "rest"};
+    const Keys fixed = {"type"};
+    const Keys all = {"type", "axis", "point", "limits", "stiffness", "damping", "rest"};
+    std::optional<std::string> type;
+    if (auto n = m.require("type", "hinge, slider or fixed"))
+        type = choice(*n, {"hinge", "slider", "fixed"});
+    if (!type) {
+        m.check_keys(all);
+        return;
+    }
+    m.check_keys(*type == "hinge" ? hinge : (*type == "slider" ? slider : fixed),
+                 "a " + *type + " joint", all);
+    if (*type == "fixed") {
+        j.kind = JointKindDef::Fixed;
+        return;
+    }
+    const bool is_hinge = *type == "hinge";
+    j.kind = is_hinge ? JointKindDef::Hinge : JointKindDef::Slider;
+    if (auto n = m.require("axis", is_hinge ? "the hinge axis, world, a non-zero 3-vector"
+                                            : "the sliding direction, world, a non-zero 3-vector"))
+        if (auto x = direction(*n)) j.axis = *x;
+    if (is_hinge)
+        if (auto n = m.require("point", "a point on the hinge axis, world, m"))
+            if (auto x = vec3(*n)) j.point = *x;
+    const std::string unit = is_hinge ? "rad" : "m";
+    if (auto n = m.get("limits")) {
+        if (!n->node.IsSequence() || n->node.size() != 2) {
+            error_at(*n, "expected a list of 2 numbers [lower, upper] (" + unit + "), got " +
+                             describe(n->node));
+        } else {
+            const Val lo{n->node[0], n->path + "[0]", value_mark(*n)};
+            const Val hi{n->node[1], n->path + "[1]", value_mark(*n)};
+            const auto a = number(lo, "a number (" + unit + ")");
+            const auto b = number(hi, "a number (" + unit + ")");
+            if (a && b && !(*a < *b)) {
+                error_at(*n, "limits: lower " + num_text(*a) + " must be < upper " + num_text(*b) +
+                                 " (" + unit + ")");
+            } else if (a && b) {
+                j.lower = *a;
+                j.upper = *b;
+            }
+        }
+    }
+    if (is_hinge) return;
+    if (auto n = m.get("stiffness"))
+        if (auto x = non_negative(*n, "N/m")) j.stiffness = *x;
+    if (auto n = m.get("damping"))
+        if (auto x = non_negative(*n, "N s/m")) j.damping = *x;
+    if (auto n = m.get("rest"))
+        if (auto x = number(*n, "a number (m)")) j.rest = *x;
+}
+
+void Loader::read_body(const Val& v, WallDef& w, const std::optional<Val>& motion,
+                       const std::optional<std::string>& type) {
+    MapReader m(*this, v, "a body (a map with kind, mass or density, joint, ...)");
+    if (!m.ok()) return;
+    BodyDef b;
+    b.where = location(v.key_mark, v.path);
+    const Keys any_kind = {"kind", "mass", "density", "center_of_mass", "inertia", "rigid_every"};
+    Keys all = any_kind;
+    for (const char* k : {"gravity", "force", "torque", "velocity", "angular_velocity", "joint"})
+        all.emplace_back(k);
+    std::optional<std::string> kind = std::string("dynamic");
+    if (auto n = m.get("kind")) kind = choice(*n, {"dynamic", "kinematic", "static"});
+    if (!kind || *kind == "dynamic")
+        m.check_keys(all);
+    else
+        m.check_keys(any_kind, "a " + *kind + " body", all);
+    if (kind == "kinematic") b.kind = BodyKindDef::Kinematic;
+    if (kind == "static") b.kind = BodyKindDef::Static;
+    const bool dynamic = kind == "dynamic";
+    // With an unknown wall type it is unknown whether there is a mesh to take mass from.
+    const bool known_type = type.has_value();
+    const bool mesh = type == "mesh";
+
+    const std::string no_mesh =
+        known_type && !mesh ? "a " + *type + " wall has no mesh to compute it from" : "";
+    const auto mass_v =
+        dynamic && known_type && !mesh ? m.require("mass", "kg > 0; " + no_mesh) : m.get("mass");
+    const auto density_v = m.get("density");
+    if (mass_v)
+        if (auto x = positive(*mass_v, "kg")) b.mass = *x;
+    if (density_v) {
+        if (known_type && !mesh)
+            error_key(*density_v,
+                      "density only applies to mesh walls (mass = density x the closed mesh's "
+                      "volume); give a " +
+                          *type + " wall's body its mass and inertia");
+        else if (mass_v)
+            error_key(*density_v, "give either mass or density, not both");
+        else if (auto x = positive(*density_v, "kg/m^3"))
+            b.density = *x;
+    }
+    if (dynamic && mesh && !mass_v && !density_v)
+        m.error_here(
+            "a dynamic body needs 'mass' (kg) or 'density' (kg/m^3, mass = density x the "
+            "mesh's volume)");
+    if (auto n = m.get("center_of_mass"))
+        if (auto x = vec3(*n)) b.center_of_mass = *x;
+    const auto inertia_v = dynamic && known_type && !mesh
+                               ? m.require("inertia", "3 principal moments, kg m^2; " + no_mesh)
+                               : m.get("inertia");
+    if (inertia_v) {
+        if (auto x = vec3(*inertia_v)) {
+            const double i0 = x->x, i1 = x->y, i2 = x->z;
+            // Principal moments of a rigid body satisfy the triangle inequality
+            // (equality for a flat lamina), within rounding.
+            const double slack = 1e-9 * (i0 + i1 + i2);
+            if (!(i0 > 0.0 && i1 > 0.0 && i2 > 0.0))
+                error_at(*inertia_v, "inertia " + vec_text(*x) +
+                                         " must be 3 positive principal moments (kg m^2)");
+            else if (i0 > i1 + i2 + slack || i1 > i0 + i2 + slack || i2 > i0 + i1 + slack)
+                error_at(*inertia_v,
+                         "inertia " + vec_text(*x) +
+                             " is not a rigid body's: each principal moment must be at most "
+                             "the sum of the other two");
+            else
+                b.inertia = *x;
+        }
+    }
+    if (auto n = m.get("rigid_every")) {
+        if (auto x = integer(*n, 1, "an integer >= 1")) {
+            if (*x > INT_MAX)
+                error_at(*n, "rigid_every " + n->node.Scalar() + " is too large");
+            else
+                b.rigid_every = static_cast<int>(*x);
+        }
+    }
+    if (dynamic) {
+        if (auto n = m.get("gravity"))
+            if (auto x = boolean(*n)) b.gravity = *x;
+        for (const auto& [key, out] : {std::pair<const char*, Vec3*>{"force", &b.force},
+                                       {"torque", &b.torque},
+                                       {"velocity", &b.velocity},
+                                       {"angular_velocity", &b.angular_velocity}})
+            if (auto n = m.get(key))
+                if (auto x = vec3(*n)) *out = *x;
+        if (auto n = m.get("joint")) read_joint(*n, b.joint);
+    }
+    if (motion && kind == "dynamic")
+        error_key(*motion,
+                  "wall '" + w.name + "' has a dynamic body (" +
+                      (m.has("kind") ? "body.kind: dynamic" : "body.kind defaults to dynamic") +
+                      "), which moves under the forces on it and cannot also have a motion; "
+                      "use body kind: kinematic for prescribed motion");
+    else if (motion && kind == "static")
+        error_key(*motion, "wall '" + w.name +
+                               "' has a static body, which never moves; use body kind: "
+                               "kinematic for prescribed motion");
+    w.body = std::move(b);
 }
 
 void Loader::read_wall(const Val& item, std::size_t k, Scene& s) {
     MapReader m(*this, item, "a wall (a map with type, material, ...)");
     if (!m.ok()) return;
-    const Keys common = {"name", "type", "material", "motion"};
+    const Keys common = {"name", "type", "material", "motion", "conveyor_velocity", "body"};
     const Keys plane = {"point", "normal"}, box = {"min", "max"},
-               cylinder = {"center", "axis", "radius", "length", "caps"};
+               cylinder = {"center", "axis", "radius", "length", "caps"},
+               mesh = {"file", "scale", "rotate", "translate"};
     Keys all = common;
-    for (const Keys* g : {&plane, &box, &cylinder}) all.insert(all.end(), g->begin(), g->end());
+    for (const Keys* g : {&plane, &box, &cylinder, &mesh})
+        all.insert(all.end(), g->begin(), g->end());
 
     WallDef d;
     d.where = location(item.key_mark, item.path);
@@ -748,13 +1109,16 @@ void Loader::read_wall(const Val& item, std::size_t k, Scene& s) {
         unique_name(wall_names_, "wall", d.name, item, false, item.path);
     }
     std::optional<std::string> type;
-    if (auto n = m.require("type", "plane, box or cylinder"))
-        type = choice(*n, {"plane", "box", "cylinder"});
+    if (auto n = m.require("type", "plane, box, cylinder or mesh"))
+        type = choice(*n, {"plane", "box", "cylinder", "mesh"});
     if (!type) {
         m.check_keys(all);
     } else {
         Keys allowed = common;
-        const Keys& own = *type == "plane" ? plane : (*type == "box" ? box : cylinder);
+        const Keys& own = *type == "plane"  ? plane
+                          : *type == "box"  ? box
+                          : *type == "mesh" ? mesh
+                                            : cylinder;
         allowed.insert(allowed.end(), own.begin(), own.end());
         m.check_keys(allowed, "a " + *type + " wall", all);
     }
@@ -791,8 +1155,15 @@ void Loader::read_wall(const Val& item, std::size_t k, Scene& s) {
             if (auto x = positive(*n, "m")) d.length = *x;
         if (auto n = m.get("caps"))
             if (auto x = boolean(*n)) d.caps = *x;
+    } else if (type == "mesh") {
+        d.kind = WallKind::Mesh;
+        read_mesh(m, d);
     }
-    if (auto n = m.get("motion")) read_motion(*n, d.motion);
+    if (auto n = m.get("conveyor_velocity"))
+        if (auto x = vec3(*n)) d.conveyor_velocity = *x;
+    const auto motion = m.get("motion");
+    if (motion) read_motion(*motion, d.motion);
+    if (auto n = m.get("body")) read_body(*n, d, motion, type);
     s.walls.push_back(std::move(d));
 }
 
@@ -1034,25 +1405,7 @@ void Loader::read_particles(const Val& item, std::size_t k, Scene& s) {
         }
     } else if (kind == "file") {
         d.kind = SourceKind::File;
-        const Val& fv = kinds[0].second;
-        if (auto x = text(fv, "a CSV file path")) {
-            if (x->empty()) {
-                error_at(fv, "file must name a CSV file");
-            } else {
-                const fs::path p(*x);
-                const fs::path resolved =
-                    p.is_absolute() ? p : (fs::path(directory_) / p).lexically_normal();
-                d.file = resolved.string();
-                std::error_code ec;
-                if (!fs::exists(resolved, ec)) {
-                    error_at(fv, "file '" + *x + "' does not exist (looked for '" + d.file + "')");
-                } else if (fs::is_directory(resolved, ec)) {
-                    error_at(fv, "file '" + *x + "' is a directory, not a CSV file");
-                } else if (std::ifstream in(resolved); !in) {
-                    error_at(fv, "file '" + *x + "' cannot be read");
-                }
-            }
-        }
+        if (auto x = existing_file(kinds[0].second, "a CSV file")) d.file = *x;
     }
     s.particles.push_back(std::move(d));
 }

@@ -97,6 +97,7 @@ std::vector<double> run_state(int threads) {
     System s = testing::make_system({kBeads, testing::rigid_material()}, def, 2e-6, 2e-4);
     s.gravity = {0, 0, -9.81};
     s.neighbor.sort_every = 1;
+    s.min_parallel_particles = 0;  // thread even this small system
     s.walls.push_back(Wall::cylinder("drum", Vec3{0.01, 0.01, 0.01}, Vec3{0, 1, 0}, 0.011, 0.022, true));
     s.walls.back().material = 1;
     s.walls.back().motion.angular_velocity = {0, 20.0, 0};

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -121,6 +122,74 @@ particles:
     fill: {region: {type: box, min: [0, 0, 0], max: [1, 1, 1]}, count: 10}
 )";
 
+// Moving equipment: mesh walls with placement, every motion profile, rigid
+// bodies of each kind and joints. Its meshes are copied into the test folder
+// (see SetUp) from tests/data/meshes/.
+const std::string kEquipmentScene = R"(grist: 1
+domain: {min: [-1, -1, -1], max: [1, 1, 1]}
+time: {duration: 2}
+materials:
+  - {name: sand, density: 2650, youngs_modulus: 1.0e7, poisson_ratio: 0.25}
+  - {name: steel, density: 7800, youngs_modulus: 2.0e11, poisson_ratio: 0.3}
+interactions:
+  - materials: [sand, sand]
+  - materials: [sand, steel]
+walls:
+  - name: paddle
+    type: mesh
+    file: meshes/paddle.stl
+    scale: 0.001
+    rotate: {axis: [0, 0, 2], angle: 0.5}
+    translate: [0.1, 0.2, 0.3]
+    material: steel
+    conveyor_velocity: [0.5, 0, 0]
+    body: {kind: kinematic, rigid_every: 2}
+    motion:
+      rotation: {axis: [0, 0, 1], point: [0.1, 0.2, 0], speed_table: [[0, 0], [0.5, 6.0], [2, 6.0]]}
+      angular_oscillation: {axis: [2, 0, 0], point: [0, 0, 0.3], amplitude: 0.1, frequency: 2, phase: 0.5}
+      velocity: [0, 0, 0.01]
+      oscillation: {direction: [0, 3, 0], amplitude: 0.002, frequency: 25}
+      path: [[0, 0, 0, 0], [1, 0.1, 0, 0], [2, 0.1, 0.1, 0]]
+      start: 0.25
+      stop: 1.5
+  - name: lid
+    type: mesh
+    file: meshes/lid.obj
+    material: steel
+    body:
+      mass: 1.5
+      joint: {type: slider, axis: [0, 0, 1], limits: [-0.05, 0.02], stiffness: 200, damping: 2, rest: 0.01}
+  - name: door
+    type: box
+    min: [0, 0, 0]
+    max: [0.1, 0.01, 0.2]
+    material: steel
+    body:
+      kind: dynamic
+      mass: 2
+      inertia: [0.007, 0.008, 0.002]
+      center_of_mass: [0.05, 0.005, 0.1]
+      gravity: false
+      force: [1, 0, 0]
+      torque: [0, 0, 0.1]
+      velocity: [0, 0.1, 0]
+      angular_velocity: [0, 0, 1]
+      rigid_every: 5
+      joint: {type: hinge, axis: [0, 0, 1], point: [0, 0, 0], limits: [-1.5, 0]}
+  - name: belt
+    type: plane
+    point: [0, 0, -0.5]
+    normal: [0, 0, 1]
+    material: steel
+    conveyor_velocity: [0.2, 0, 0]
+particles:
+  - material: sand
+    radius: 1.0e-3
+    fill: {region: {type: box, min: [-0.5, -0.5, -0.5], max: [0.5, 0.5, 0.5]}, count: 10}
+)";
+
+const std::string kMeshData = std::string(GRIST_SOURCE_DIR) + "/tests/data/meshes/";
+
 // 1-based line of the first occurrence of `needle` in `text` (0 if absent).
 int line_of(const std::string& text, const std::string& needle) {
     const auto pos = text.find(needle);
@@ -142,6 +211,16 @@ std::string dump(const std::vector<Diagnostic>& diags) {
     return out;
 }
 
+struct BadCase {
+    const char* name;
+    const char* from;          // text of the base scene to change
+    const char* to;            // what it becomes
+    const char* key_path;      // expected diagnostic key path
+    const char* message;       // expected to be contained in the message
+    const char* at = nullptr;  // text whose line the diagnostic names (default: `to`)
+    std::size_t count = 1;     // diagnostics expected in all
+};
+
 class SceneValidation : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -153,6 +232,10 @@ class SceneValidation : public ::testing::Test {
                ("grist_scene_" + id + "_" + std::to_string(std::random_device{}()));
         fs::create_directories(dir_);
         write("packing.csv", "x,y,z,radius\n0,0,0,0.001\n0.003,0,0,0.001\n");
+        fs::create_directories(dir_ / "meshes" / "folder.stl");
+        fs::copy_file(kMeshData + "cube_ascii.stl", dir_ / "meshes" / "paddle.stl");
+        fs::copy_file(kMeshData + "cube_quads.obj", dir_ / "meshes" / "lid.obj");
+        write("part.step", "ISO-10303-21;\n");
     }
     void TearDown() override {
         std::error_code ec;
@@ -182,6 +265,10 @@ class SceneValidation : public ::testing::Test {
     }
 
     std::string scene_file() const { return (dir_ / "scene.yaml").string(); }
+
+    // `base` with one change must give `c.count` diagnostics, one of them at
+    // c.key_path on the line of `c.at` (default: the new text) saying c.message.
+    void expect_bad_case(const std::string& base, const BadCase& c);
 
     fs::path dir_;
 };
@@ -374,21 +461,13 @@ TEST_F(SceneValidation, DtAutoAndOtherDistributions) {
 
 // ------------------------------------------- one bad line, one diagnostic
 
-struct BadCase {
-    const char* name;
-    const char* from;          // text of kFullScene to change
-    const char* to;            // what it becomes
-    const char* key_path;      // expected diagnostic key path
-    const char* message;       // expected to be contained in the message
-    const char* at = nullptr;  // text whose line the diagnostic names (default: `to`)
-    std::size_t count = 1;     // diagnostics expected in all
-};
+// Test names for the parametrised cases, instead of a byte dump.
+void PrintTo(const BadCase& c, std::ostream* os) {
+    *os << c.name;
+}
 
-class SceneBadValue : public SceneValidation, public ::testing::WithParamInterface<BadCase> {};
-
-TEST_P(SceneBadValue, IsReportedAtItsLine) {
-    const BadCase& c = GetParam();
-    const std::string text = replaced(kFullScene, c.from, c.to);
+void SceneValidation::expect_bad_case(const std::string& base, const BadCase& c) {
+    const std::string text = replaced(base, c.from, c.to);
     const auto diags = errors(text);
     ASSERT_EQ(diags.size(), c.count) << dump(diags);
     const auto it = std::find_if(diags.begin(), diags.end(), [&](const Diagnostic& x) {
@@ -401,6 +480,13 @@ TEST_P(SceneBadValue, IsReportedAtItsLine) {
     EXPECT_NE(d.message.find(c.message), std::string::npos) << "message: " << d.message;
     const std::string at = c.at ? c.at : c.to;
     EXPECT_EQ(d.where.line, line_of(text, at)) << dump(diags);
+    EXPECT_GT(d.where.column, 0);
+}
+
+class SceneBadValue : public SceneValidation, public ::testing::WithParamInterface<BadCase> {};
+
+TEST_P(SceneBadValue, IsReportedAtItsLine) {
+    expect_bad_case(kFullScene, GetParam());
 }
 
 const BadCase kBadCases[] = {
@@ -468,7 +554,7 @@ const BadCase kBadCases[] = {
      "law 'linear_sprin' is not one of hertz_mindlin, linear_spring; did you mean "
      "'linear_spring'?"},
     {"UnknownWallType", "type: cylinder", "type: cylindre", "walls[0].type",
-     "type 'cylindre' is not one of plane, box, cylinder; did you mean 'cylinder'?"},
+     "type 'cylindre' is not one of plane, box, cylinder, mesh; did you mean 'cylinder'?"},
     {"DuplicateYamlKey", "  sort_every: 10", "  sort_every: 10\n  sort_every: 11",
      "neighbor.sort_every", "duplicate key 'sort_every' (first given at line 12)",
      "  sort_every: 11"},
@@ -882,6 +968,452 @@ TEST_F(SceneValidation, BadOverridesAreDiagnosed) {
     // A well-formed override is still applied and validated alongside the bad ones.
     EXPECT_EQ(grist::scene::format_diagnostic(diags[7]),
               "--set time.dt: dt -5 must be > 0 (s), or 'auto'");
+}
+
+// ------------------------------------------ mesh walls, motion, rigid bodies
+
+TEST_F(SceneValidation, EquipmentSceneLoadsIntoTheStructs) {
+    using grist::scene::BodyKindDef;
+    using grist::scene::JointKindDef;
+    using grist::scene::WallKind;
+    const Scene s = load(kEquipmentScene);
+    ASSERT_EQ(s.walls.size(), 4u);
+
+    const auto& paddle = s.walls[0];
+    EXPECT_EQ(paddle.kind, WallKind::Mesh);
+    EXPECT_EQ(paddle.file, (dir_ / "meshes" / "paddle.stl").string());
+    EXPECT_DOUBLE_EQ(paddle.placement.scale, 0.001);
+    EXPECT_DOUBLE_EQ(paddle.placement.rotate_axis.z, 1.0);  // normalised from [0, 0, 2]
+    EXPECT_DOUBLE_EQ(paddle.placement.rotate_angle, 0.5);
+    EXPECT_DOUBLE_EQ(paddle.placement.translate.x, 0.1);
+    EXPECT_DOUBLE_EQ(paddle.placement.translate.y, 0.2);
+    EXPECT_DOUBLE_EQ(paddle.placement.translate.z, 0.3);
+    EXPECT_DOUBLE_EQ(paddle.conveyor_velocity.x, 0.5);
+    ASSERT_TRUE(paddle.body.has_value());
+    EXPECT_EQ(paddle.body->kind, BodyKindDef::Kinematic);
+    EXPECT_EQ(paddle.body->rigid_every, 2);
+    EXPECT_EQ(paddle.body->where.key_path, "walls[0].body");
+    EXPECT_EQ(paddle.body->where.line, line_of(kEquipmentScene, "    body: {kind: kinematic"));
+    EXPECT_EQ(paddle.body->where.column, 5);
+
+    const auto& m = paddle.motion;
+    EXPECT_FALSE(m.constant());
+    EXPECT_DOUBLE_EQ(m.rotation_axis.z, 1.0);
+    EXPECT_DOUBLE_EQ(m.rotation_point.y, 0.2);
+    EXPECT_DOUBLE_EQ(m.rotation_speed, 0.0);  // the table replaces it
+    EXPECT_EQ(m.speed_table_times, (std::vector<double>{0, 0.5, 2}));
+    EXPECT_EQ(m.speed_table_speeds, (std::vector<double>{0, 6.0, 6.0}));
+    ASSERT_TRUE(m.angular_oscillation.has_value());
+    EXPECT_DOUBLE_EQ(m.angular_oscillation->axis.x, 1.0);  // normalised from [2, 0, 0]
+    EXPECT_DOUBLE_EQ(m.angular_oscillation->point.z, 0.3);
+    EXPECT_DOUBLE_EQ(m.angular_oscillation->amplitude, 0.1);
+    EXPECT_DOUBLE_EQ(m.angular_oscillation->frequency, 2.0);
+    EXPECT_DOUBLE_EQ(m.angular_oscillation->phase, 0.5);
+    EXPECT_DOUBLE_EQ(m.velocity.z, 0.01);
+    ASSERT_TRUE(m.oscillation.has_value());
+    EXPECT_DOUBLE_EQ(m.oscillation->direction.y, 1.0);  // normalised from [0, 3, 0]
+    EXPECT_DOUBLE_EQ(m.oscillation->amplitude, 0.002);
+    EXPECT_DOUBLE_EQ(m.oscillation->frequency, 25.0);
+    EXPECT_DOUBLE_EQ(m.oscillation->phase, 0.0);  // default
+    EXPECT_EQ(m.path_times, (std::vector<double>{0, 1, 2}));
+    ASSERT_EQ(m.path_displacements.size(), 3u);
+    EXPECT_DOUBLE_EQ(m.path_displacements[1].x, 0.1);
+    EXPECT_DOUBLE_EQ(m.path_displacements[2].y, 0.1);
+    EXPECT_DOUBLE_EQ(m.path_displacements[2].z, 0.0);
+    EXPECT_DOUBLE_EQ(m.start, 0.25);
+    EXPECT_DOUBLE_EQ(m.stop, 1.5);
+
+    const auto& lid = s.walls[1];
+    EXPECT_EQ(lid.kind, WallKind::Mesh);
+    EXPECT_EQ(lid.file, (dir_ / "meshes" / "lid.obj").string());
+    EXPECT_DOUBLE_EQ(lid.placement.scale, 1.0);  // defaults
+    EXPECT_DOUBLE_EQ(lid.placement.rotate_angle, 0.0);
+    EXPECT_DOUBLE_EQ(norm(lid.placement.translate), 0.0);
+    EXPECT_TRUE(lid.motion.constant());
+    ASSERT_TRUE(lid.body.has_value());
+    EXPECT_EQ(lid.body->kind, BodyKindDef::Dynamic);  // default kind
+    ASSERT_TRUE(lid.body->mass.has_value());
+    EXPECT_DOUBLE_EQ(*lid.body->mass, 1.5);
+    EXPECT_FALSE(lid.body->density.has_value());
+    EXPECT_FALSE(lid.body->inertia.has_value());  // from the mesh
+    EXPECT_FALSE(lid.body->center_of_mass.has_value());
+    EXPECT_TRUE(lid.body->gravity);
+    EXPECT_EQ(lid.body->rigid_every, 1);
+    const auto& slider = lid.body->joint;
+    EXPECT_EQ(slider.kind, JointKindDef::Slider);
+    EXPECT_DOUBLE_EQ(slider.axis.z, 1.0);
+    ASSERT_TRUE(slider.lower.has_value() && slider.upper.has_value());
+    EXPECT_DOUBLE_EQ(*slider.lower, -0.05);
+    EXPECT_DOUBLE_EQ(*slider.upper, 0.02);
+    EXPECT_DOUBLE_EQ(slider.stiffness, 200.0);
+    EXPECT_DOUBLE_EQ(slider.damping, 2.0);
+    EXPECT_DOUBLE_EQ(slider.rest, 0.01);
+
+    const auto& door = s.walls[2];
+    EXPECT_EQ(door.kind, WallKind::Box);
+    ASSERT_TRUE(door.body.has_value());
+    const auto& b = *door.body;
+    EXPECT_EQ(b.kind, BodyKindDef::Dynamic);
+    EXPECT_DOUBLE_EQ(b.mass.value_or(0.0), 2.0);
+    ASSERT_TRUE(b.inertia.has_value());
+    EXPECT_DOUBLE_EQ(b.inertia->x, 0.007);
+    EXPECT_DOUBLE_EQ(b.inertia->y, 0.008);
+    EXPECT_DOUBLE_EQ(b.inertia->z, 0.002);
+    ASSERT_TRUE(b.center_of_mass.has_value());
+    EXPECT_DOUBLE_EQ(b.center_of_mass->z, 0.1);
+    EXPECT_FALSE(b.gravity);
+    EXPECT_DOUBLE_EQ(b.force.x, 1.0);
+    EXPECT_DOUBLE_EQ(b.torque.z, 0.1);
+    EXPECT_DOUBLE_EQ(b.velocity.y, 0.1);
+    EXPECT_DOUBLE_EQ(b.angular_velocity.z, 1.0);
+    EXPECT_EQ(b.rigid_every, 5);
+    EXPECT_EQ(b.where.key_path, "walls[2].body");
+    EXPECT_EQ(b.where.file, scene_file());
+    EXPECT_EQ(b.where.line, line_of(kEquipmentScene, "    body:\n      kind: dynamic"));
+    const auto& hinge = b.joint;
+    EXPECT_EQ(hinge.kind, JointKindDef::Hinge);
+    EXPECT_DOUBLE_EQ(hinge.axis.z, 1.0);
+    EXPECT_DOUBLE_EQ(norm(hinge.point), 0.0);
+    EXPECT_DOUBLE_EQ(hinge.lower.value_or(0.0), -1.5);
+    EXPECT_DOUBLE_EQ(hinge.upper.value_or(1.0), 0.0);
+
+    const auto& belt = s.walls[3];
+    EXPECT_EQ(belt.kind, WallKind::Plane);
+    EXPECT_DOUBLE_EQ(belt.conveyor_velocity.x, 0.2);
+    EXPECT_FALSE(belt.body.has_value());
+    EXPECT_TRUE(belt.motion.constant());
+}
+
+TEST_F(SceneValidation, MeshFilesBodyDefaultsAndFixedJoint) {
+    // Absolute paths are kept; extensions are matched without case; a
+    // kinematic body needs no motion (it stands still); density replaces mass
+    // on a mesh; a fixed joint has no other keys.
+    const std::string ply = kMeshData + "cube.ply";
+    fs::copy_file(kMeshData + "cube_ascii.stl", dir_ / "meshes" / "CUBE.STL");
+    std::string text = replaced(kMinimalScene, "particles:",
+                                "walls:\n"
+                                "  - {type: mesh, material: sand, file: '" +
+                                    ply +
+                                    "', body: {kind: kinematic}}\n"
+                                    "  - {type: mesh, material: sand, file: meshes/CUBE.STL, body: "
+                                    "{density: 2000, joint: {type: fixed}}}\n"
+                                    "  - {type: box, material: sand, min: [0, 0, 0], max: [1, 1, "
+                                    "1], body: {kind: static}}\n"
+                                    "particles:");
+    const Scene s = load(text);
+    ASSERT_EQ(s.walls.size(), 3u);
+    EXPECT_EQ(s.walls[0].file, ply);
+    ASSERT_TRUE(s.walls[0].body.has_value());
+    EXPECT_EQ(s.walls[0].body->kind, grist::scene::BodyKindDef::Kinematic);
+    EXPECT_TRUE(s.walls[0].motion.constant());
+    EXPECT_EQ(s.walls[1].file, (dir_ / "meshes" / "CUBE.STL").string());
+    ASSERT_TRUE(s.walls[1].body.has_value());
+    EXPECT_EQ(s.walls[1].body->kind, grist::scene::BodyKindDef::Dynamic);
+    EXPECT_DOUBLE_EQ(s.walls[1].body->density.value_or(0.0), 2000.0);
+    EXPECT_FALSE(s.walls[1].body->mass.has_value());
+    EXPECT_EQ(s.walls[1].body->joint.kind, grist::scene::JointKindDef::Fixed);
+    EXPECT_EQ(s.walls[2].body->kind, grist::scene::BodyKindDef::Static);
+    EXPECT_EQ(s.walls[2].body->joint.kind, grist::scene::JointKindDef::None);
+    // Walls without the new keys keep the old defaults.
+    const Scene full = load(kFullScene);
+    EXPECT_FALSE(full.walls[0].body.has_value());
+    EXPECT_DOUBLE_EQ(norm(full.walls[0].conveyor_velocity), 0.0);
+    EXPECT_TRUE(full.walls[0].motion.constant());
+}
+
+// The equipment example of docs/scene-format.md is valid next to the
+// catalogue's meshes (scenes/catalogue/meshes/), which it names.
+TEST_F(SceneValidation, DocumentedEquipmentExampleLoads) {
+    std::ifstream doc(std::string(GRIST_SOURCE_DIR) + "/docs/scene-format.md");
+    ASSERT_TRUE(doc) << "docs/scene-format.md not found";
+    const std::string text((std::istreambuf_iterator<char>(doc)), std::istreambuf_iterator<char>());
+    const auto section = text.find("### Example: moving equipment");
+    ASSERT_NE(section, std::string::npos);
+    const auto begin = text.find("```yaml\n", section);
+    ASSERT_NE(begin, std::string::npos);
+    const auto end = text.find("```", begin + 8);
+    ASSERT_NE(end, std::string::npos);
+    const std::string walls = text.substr(begin + 8, end - begin - 8);
+    std::string scene = replaced(kMinimalScene, "particles:", walls + "particles:");
+    scene =
+        replaced(scene, "interactions:\n  - materials: [sand, sand]\n",
+                 "  - {name: steel, density: 7800, youngs_modulus: 2.0e11, poisson_ratio: 0.3}\n"
+                 "interactions:\n  - materials: [sand, sand]\n  - materials: [sand, steel]\n");
+    const std::string path = std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/example.yaml";
+    try {
+        const Scene s = grist::scene::parse_scene(scene, path);
+        ASSERT_EQ(s.walls.size(), 4u);
+        EXPECT_EQ(s.walls[0].kind, grist::scene::WallKind::Mesh);
+        EXPECT_EQ(s.walls[0].body->kind, grist::scene::BodyKindDef::Kinematic);
+        EXPECT_FALSE(s.walls[0].motion.speed_table_times.empty());
+        EXPECT_DOUBLE_EQ(norm(s.walls[1].conveyor_velocity), 0.3);
+        EXPECT_EQ(s.walls[2].body->joint.kind, grist::scene::JointKindDef::Slider);
+        EXPECT_TRUE(s.walls[3].motion.oscillation.has_value());
+    } catch (const SceneError& e) {
+        FAIL() << e.what();
+    }
+}
+
+class EquipmentBadValue : public SceneValidation, public ::testing::WithParamInterface<BadCase> {};
+
+TEST_P(EquipmentBadValue, IsReportedAtItsLine) {
+    expect_bad_case(kEquipmentScene, GetParam());
+}
+
+const BadCase kEquipmentBadCases[] = {
+    // mesh walls
+    {"MeshFileMissing", "file: meshes/paddle.stl", "file: meshes/gone.stl", "walls[0].file",
+     "file 'meshes/gone.stl' does not exist (looked for '"},
+    {"MeshFileKeyMissing", "    file: meshes/lid.obj\n", "", "walls[1].file",
+     "missing required key 'file' (an STL, OBJ or PLY file, relative to the scene's folder)",
+     "  - name: lid"},
+    {"MeshFileIsADirectory", "file: meshes/paddle.stl", "file: meshes/folder.stl", "walls[0].file",
+     "file 'meshes/folder.stl' is a directory, not an STL, OBJ or PLY mesh file"},
+    {"MeshFileStep", "file: meshes/paddle.stl", "file: part.step", "walls[0].file",
+     "file 'part.step' is a CAD model (STEP/IGES), which grist does not read; export the part "
+     "from the CAD tool as a triangle mesh (STL, OBJ or PLY)"},
+    {"MeshFileIgesMissing", "file: meshes/paddle.stl", "file: bracket.IGS", "walls[0].file",
+     "file 'bracket.IGS' is a CAD model (STEP/IGES)"},
+    {"MeshFileOtherFormat", "file: meshes/paddle.stl", "file: meshes/paddle.3mf", "walls[0].file",
+     "file 'meshes/paddle.3mf' has the extension '.3mf'; a mesh wall reads .stl, .obj or .ply "
+     "files"},
+    {"MeshFileNoExtension", "file: meshes/paddle.stl", "file: meshes/paddle", "walls[0].file",
+     "file 'meshes/paddle' has no extension"},
+    {"MeshScaleZero", "scale: 0.001", "scale: 0", "walls[0].scale",
+     "scale 0 must be > 0 (file unit to m, e.g. 0.001 for a file in mm)"},
+    {"MeshScaleNegative", "scale: 0.001", "scale: -1", "walls[0].scale", "scale -1 must be > 0"},
+    {"MeshRotateZeroAxis", "rotate: {axis: [0, 0, 2]", "rotate: {axis: [0, 0, 0]",
+     "walls[0].rotate.axis", "axis [0, 0, 0] must be a non-zero vector"},
+    {"MeshRotateMissingAngle", "{axis: [0, 0, 2], angle: 0.5}", "{axis: [0, 0, 2]}",
+     "walls[0].rotate.angle", "missing required key 'angle' (rad, right-hand rule about the axis)"},
+    {"MeshTranslateShort", "translate: [0.1, 0.2, 0.3]", "translate: [0.1, 0.2]",
+     "walls[0].translate", "expected a list of 3 numbers [x, y, z], got a list of 2 items"},
+    {"MeshKeyOnPlane", "    normal: [0, 0, 1]", "    normal: [0, 0, 1]\n    scale: 2",
+     "walls[3].scale", "key 'scale' does not apply to a plane wall", "    scale: 2"},
+    {"PlaneKeyOnMesh", "    translate: [0.1, 0.2, 0.3]",
+     "    translate: [0.1, 0.2, 0.3]\n    normal: [0, 0, 1]", "walls[0].normal",
+     "key 'normal' does not apply to a mesh wall (its keys: name, type, material, motion, "
+     "conveyor_velocity, body, file, scale, rotate, translate)",
+     "    normal: [0, 0, 1]"},
+    {"ConveyorVelocityShort", "conveyor_velocity: [0.2, 0, 0]", "conveyor_velocity: [0.2, 0]",
+     "walls[3].conveyor_velocity", "expected a list of 3 numbers [x, y, z], got a list of 2 items"},
+    // motion: rotation speed table
+    {"SpeedAndSpeedTable", "speed_table: [[0, 0],", "speed: 3, speed_table: [[0, 0],",
+     "walls[0].motion.rotation.speed_table", "give either speed or speed_table, not both"},
+    {"NeitherSpeedNorSpeedTable", ", speed_table: [[0, 0], [0.5, 6.0], [2, 6.0]]", "",
+     "walls[0].motion.rotation",
+     "missing 'speed' or 'speed_table' (exactly one is required: a constant speed in rad/s, or "
+     "rows [t, omega] in s, rad/s)",
+     "      rotation:"},
+    {"SpeedTableTimesNotIncreasing", "[0.5, 6.0], [2, 6.0]]", "[0.5, 6.0], [0.5, 7.0]]",
+     "walls[0].motion.rotation.speed_table[2][0]",
+     "time 0.5 must be > the previous row's time 0.5 (times strictly increasing)"},
+    {"SpeedTableOneRow", "speed_table: [[0, 0], [0.5, 6.0], [2, 6.0]]", "speed_table: [[0, 1]]",
+     "walls[0].motion.rotation.speed_table",
+     "speed_table needs at least 2 rows [t, omega] (s, rad/s), got 1"},
+    {"SpeedTableRowWidth", "[0.5, 6.0], [2, 6.0]]", "[0.5, 6.0, 1], [2, 6.0]]",
+     "walls[0].motion.rotation.speed_table[1]",
+     "expected a row [t, omega] of 2 numbers, got a list of 3 items"},
+    {"SpeedTableNotATable", "speed_table: [[0, 0], [0.5, 6.0], [2, 6.0]]", "speed_table: 6",
+     "walls[0].motion.rotation.speed_table",
+     "expected a list of rows [t, omega] (s, rad/s), got '6'"},
+    {"SpeedTableBadNumber", "[0.5, 6.0], [2, 6.0]]", "[0.5, fast], [2, 6.0]]",
+     "walls[0].motion.rotation.speed_table[1][1]", "expected a number, got 'fast'"},
+    // motion: oscillations
+    {"OscillationFrequencyZero", "frequency: 25", "frequency: 0",
+     "walls[0].motion.oscillation.frequency", "frequency 0 must be > 0 (Hz)"},
+    {"AngularOscillationFrequencyNegative", "frequency: 2,", "frequency: -2,",
+     "walls[0].motion.angular_oscillation.frequency", "frequency -2 must be > 0 (Hz)"},
+    {"OscillationMissingFrequency", "amplitude: 0.002, frequency: 25}", "amplitude: 0.002}",
+     "walls[0].motion.oscillation.frequency", "missing required key 'frequency' (Hz, > 0)",
+     "      oscillation:"},
+    {"OscillationMissingDirection", "{direction: [0, 3, 0], amplitude", "{amplitude",
+     "walls[0].motion.oscillation.direction", "missing required key 'direction'",
+     "      oscillation:"},
+    {"OscillationNegativeAmplitude", "amplitude: 0.002", "amplitude: -0.002",
+     "walls[0].motion.oscillation.amplitude", "amplitude -0.002 must be >= 0 (m)"},
+    {"AngularOscillationZeroAxis", "angular_oscillation: {axis: [2, 0, 0]",
+     "angular_oscillation: {axis: [0, 0, 0]", "walls[0].motion.angular_oscillation.axis",
+     "axis [0, 0, 0] must be a non-zero vector"},
+    {"AngularOscillationDirectionKey", "angular_oscillation: {axis: [2, 0, 0]",
+     "angular_oscillation: {direction: [2, 0, 0]", "walls[0].motion.angular_oscillation.direction",
+     "unknown key 'direction'; allowed here: axis, point, amplitude, frequency, phase", nullptr, 2},
+    // motion: path and time window
+    {"PathTimesNotIncreasing", "[2, 0.1, 0.1, 0]]", "[0.5, 0.1, 0.1, 0]]",
+     "walls[0].motion.path[2][0]",
+     "time 0.5 must be > the previous row's time 1 (times strictly increasing)"},
+    {"PathRowWidth", "[1, 0.1, 0, 0]", "[1, 0.1, 0]", "walls[0].motion.path[1]",
+     "expected a row [t, dx, dy, dz] of 4 numbers, got a list of 3 items"},
+    {"PathOneRow", "path: [[0, 0, 0, 0], [1, 0.1, 0, 0], [2, 0.1, 0.1, 0]]", "path: [[0, 0, 0, 0]]",
+     "walls[0].motion.path", "path needs at least 2 rows [t, dx, dy, dz] (s, m), got 1"},
+    {"MotionStartNegative", "start: 0.25", "start: -1", "walls[0].motion.start",
+     "start -1 must be >= 0 (s)"},
+    {"MotionStopBeforeStart", "stop: 1.5", "stop: 0.25", "walls[0].motion.stop",
+     "stop 0.25 must be > start 0.25 (s)"},
+    {"MotionUnknownKey", "      velocity: [0, 0, 0.01]", "      velocty: [0, 0, 0.01]",
+     "walls[0].motion.velocty", "unknown key 'velocty'; did you mean 'velocity'?"},
+    // bodies
+    {"DynamicBodyWithoutMassOrDensity", "      mass: 1.5\n", "", "walls[1].body",
+     "a dynamic body needs 'mass' (kg) or 'density' (kg/m^3, mass = density x the mesh's volume)",
+     "    body:\n      joint: {type: slider"},
+    {"MassAndDensity", "      mass: 1.5", "      mass: 1.5\n      density: 7800",
+     "walls[1].body.density", "give either mass or density, not both", "      density: 7800"},
+    {"MassZero", "      mass: 1.5", "      mass: 0", "walls[1].body.mass",
+     "mass 0 must be > 0 (kg)"},
+    {"DensityNegative", "      mass: 1.5", "      density: -1", "walls[1].body.density",
+     "density -1 must be > 0 (kg/m^3)"},
+    {"DynamicBodyWithMotion", "    file: meshes/lid.obj",
+     "    file: meshes/lid.obj\n    motion: {velocity: [0, 0, 1]}", "walls[1].motion",
+     "wall 'lid' has a dynamic body (body.kind defaults to dynamic), which moves under the "
+     "forces on it and cannot also have a motion; use body kind: kinematic for prescribed motion",
+     "    motion: {velocity"},
+    {"ExplicitDynamicBodyWithMotion", "    max: [0.1, 0.01, 0.2]",
+     "    max: [0.1, 0.01, 0.2]\n    motion: {velocity: [0, 0, 1]}", "walls[2].motion",
+     "wall 'door' has a dynamic body (body.kind: dynamic)", "    motion: {velocity"},
+    {"StaticBodyWithMotion", "body: {kind: kinematic", "body: {kind: static", "walls[0].motion",
+     "wall 'paddle' has a static body, which never moves; use body kind: kinematic",
+     "    motion:\n      rotation"},
+    {"UnknownBodyKind", "kind: dynamic", "kind: dynamc", "walls[2].body.kind",
+     "kind 'dynamc' is not one of dynamic, kinematic, static; did you mean 'dynamic'?"},
+    {"UnknownBodyKeyTypo", "      gravity: false", "      gravty: false", "walls[2].body.gravty",
+     "unknown key 'gravty'; did you mean 'gravity'?"},
+    {"ForceOnKinematicBody", "body: {kind: kinematic, rigid_every: 2}",
+     "body: {kind: kinematic, rigid_every: 2, force: [1, 0, 0]}", "walls[0].body.force",
+     "key 'force' does not apply to a kinematic body (its keys: kind, mass, density, "
+     "center_of_mass, inertia, rigid_every)"},
+    {"GravityNotBool", "gravity: false", "gravity: off-ish", "walls[2].body.gravity",
+     "expected true or false, got 'off-ish'"},
+    {"TorqueShort", "torque: [0, 0, 0.1]", "torque: [0.1]", "walls[2].body.torque",
+     "expected a list of 3 numbers [x, y, z], got a list of 1 item"},
+    {"RigidEveryZero", "rigid_every: 5", "rigid_every: 0", "walls[2].body.rigid_every",
+     "rigid_every 0 must be an integer >= 1"},
+    {"RigidEveryFraction", "rigid_every: 5", "rigid_every: 2.5", "walls[2].body.rigid_every",
+     "expected an integer >= 1, got '2.5'"},
+    {"DensityOnNonMeshWall", "      mass: 2", "      density: 7800", "walls[2].body.density",
+     "density only applies to mesh walls (mass = density x the closed mesh's volume); give a box "
+     "wall's body its mass and inertia",
+     nullptr, 2},
+    {"NonMeshDynamicBodyWithoutMass", "      mass: 2\n", "", "walls[2].body.mass",
+     "missing required key 'mass' (kg > 0; a box wall has no mesh to compute it from)",
+     "    body:\n      kind: dynamic"},
+    {"NonMeshDynamicBodyWithoutInertia", "      inertia: [0.007, 0.008, 0.002]\n", "",
+     "walls[2].body.inertia",
+     "missing required key 'inertia' (3 principal moments, kg m^2; a box wall has no mesh to "
+     "compute it from)",
+     "    body:\n      kind: dynamic"},
+    {"InertiaNotPositive", "inertia: [0.007, 0.008, 0.002]", "inertia: [0.007, 0, 0.002]",
+     "walls[2].body.inertia",
+     "inertia [0.007, 0, 0.002] must be 3 positive principal moments (kg m^2)"},
+    {"InertiaNotOfARigidBody", "inertia: [0.007, 0.008, 0.002]", "inertia: [0.007, 0.008, 0.02]",
+     "walls[2].body.inertia",
+     "inertia [0.007, 0.008, 0.02] is not a rigid body's: each principal moment must be at most "
+     "the sum of the other two"},
+    {"BodyNotAMap", "body: {kind: kinematic, rigid_every: 2}", "body: kinematic", "walls[0].body",
+     "expected a body (a map with kind, mass or density, joint, ...), got 'kinematic'"},
+    // joints
+    {"HingeWithoutAxis", "{type: hinge, axis: [0, 0, 1], point", "{type: hinge, point",
+     "walls[2].body.joint.axis", "missing required key 'axis' (the hinge axis",
+     "      joint: {type: hinge"},
+    {"SliderWithoutAxis", "{type: slider, axis: [0, 0, 1], limits", "{type: slider, limits",
+     "walls[1].body.joint.axis", "missing required key 'axis' (the sliding direction",
+     "      joint: {type: slider"},
+    {"HingeWithoutPoint", "axis: [0, 0, 1], point: [0, 0, 0], limits", "axis: [0, 0, 1], limits",
+     "walls[2].body.joint.point",
+     "missing required key 'point' (a point on the hinge axis, world, m)",
+     "      joint: {type: hinge"},
+    {"HingeLimitsNotIncreasing", "limits: [-1.5, 0]", "limits: [0, 0]",
+     "walls[2].body.joint.limits", "limits: lower 0 must be < upper 0 (rad)"},
+    {"SliderLimitsReversed", "limits: [-0.05, 0.02]", "limits: [0.02, -0.05]",
+     "walls[1].body.joint.limits", "limits: lower 0.02 must be < upper -0.05 (m)"},
+    {"LimitsNotAPair", "limits: [-1.5, 0]", "limits: [-1.5]", "walls[2].body.joint.limits",
+     "expected a list of 2 numbers [lower, upper] (rad), got a list of 1 item"},
+    {"StiffnessOnHinge", "limits: [-1.5, 0]}", "limits: [-1.5, 0], stiffness: 10}",
+     "walls[2].body.joint.stiffness",
+     "key 'stiffness' does not apply to a hinge joint (its keys: type, axis, point, limits)"},
+    {"PointOnSlider", "{type: slider, axis: [0, 0, 1],",
+     "{type: slider, axis: [0, 0, 1], point: [0, 0, 0],", "walls[1].body.joint.point",
+     "key 'point' does not apply to a slider joint"},
+    {"AxisOnFixedJoint",
+     "{type: slider, axis: [0, 0, 1], limits: [-0.05, 0.02], stiffness: 200, damping: 2, rest: "
+     "0.01}",
+     "{type: fixed, axis: [0, 0, 1]}", "walls[1].body.joint.axis",
+     "key 'axis' does not apply to a fixed joint (its keys: type)"},
+    {"StiffnessNegative", "stiffness: 200", "stiffness: -200", "walls[1].body.joint.stiffness",
+     "stiffness -200 must be >= 0 (N/m)"},
+    {"DampingNegative", "damping: 2", "damping: -2", "walls[1].body.joint.damping",
+     "damping -2 must be >= 0 (N s/m)"},
+    {"UnknownJointType", "type: slider", "type: slidr", "walls[1].body.joint.type",
+     "type 'slidr' is not one of hinge, slider, fixed; did you mean 'slider'?"},
+    {"JointOnKinematicBody", "body: {kind: kinematic, rigid_every: 2}",
+     "body: {kind: kinematic, rigid_every: 2, joint: {type: fixed}}", "walls[0].body.joint",
+     "key 'joint' does not apply to a kinematic body"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Scene, EquipmentBadValue, ::testing::ValuesIn(kEquipmentBadCases),
+                         [](const ::testing::TestParamInfo<BadCase>& p) {
+                             return std::string(p.param.name);
+                         });
+
+TEST_F(SceneValidation, EquipmentDiagnosticsNameLineAndColumn) {
+    // A CAD file, a table time going back and a hinge without an axis, all at once.
+    std::string text = replaced(kEquipmentScene, "file: meshes/paddle.stl", "file: part.step");
+    text = replaced(text, "[0.5, 6.0], [2, 6.0]]", "[0.5, 6.0], [0.4, 6.0]]");
+    text = replaced(text, "{type: hinge, axis: [0, 0, 1], point", "{type: hinge, point");
+    const auto diags = errors(text);
+    ASSERT_EQ(diags.size(), 3u) << dump(diags);
+    EXPECT_EQ(grist::scene::format_diagnostic(diags[0]),
+              scene_file() +
+                  ":13:11: walls[0].file: file 'part.step' is a CAD model (STEP/IGES), which "
+                  "grist does not read; export the part from the CAD tool as a triangle mesh "
+                  "(STL, OBJ or PLY) and name that file here");
+    const int table_line = line_of(text, "      rotation:");
+    const auto table_column =
+        static_cast<int>(text.find("0.4, 6.0]") - text.rfind('\n', text.find("0.4, 6.0]")));
+    EXPECT_EQ(grist::scene::format_diagnostic(diags[1]),
+              scene_file() + ":" + std::to_string(table_line) + ":" + std::to_string(table_column) +
+                  ": walls[0].motion.rotation.speed_table[2][0]: time 0.4 must be > the "
+                  "previous row's time 0.5 (times strictly increasing)");
+    EXPECT_EQ(diags[2].where.key_path, "walls[2].body.joint.axis");
+    EXPECT_EQ(diags[2].where.line, line_of(text, "      joint: {type: hinge"));
+    EXPECT_EQ(diags[2].where.column, 7);  // at the 'joint' key
+}
+
+TEST_F(SceneValidation, OverridesReachTheNewKeys) {
+    const Scene s = load(
+        kEquipmentScene,
+        {"walls.lid.body.mass=3", "walls[0].motion.oscillation.amplitude=0.01",
+         "walls.lid.body.joint.stiffness=500",
+         "walls.paddle.motion.rotation.speed_table=[[0, 1], [1, 2]]", "walls.paddle.scale=0.01",
+         "walls.belt.conveyor_velocity=[0, 0.4, 0]", "walls.door.body.rigid_every=3",
+         "walls[3].motion.path=[[0, 0, 0, 0], [1, 0, 0, 0.1]]"});
+    EXPECT_DOUBLE_EQ(s.walls[1].body->mass.value_or(0.0), 3.0);
+    EXPECT_DOUBLE_EQ(s.walls[0].motion.oscillation->amplitude, 0.01);
+    EXPECT_DOUBLE_EQ(s.walls[1].body->joint.stiffness, 500.0);
+    EXPECT_EQ(s.walls[0].motion.speed_table_speeds, (std::vector<double>{1, 2}));
+    EXPECT_DOUBLE_EQ(s.walls[0].placement.scale, 0.01);
+    EXPECT_DOUBLE_EQ(s.walls[3].conveyor_velocity.y, 0.4);
+    EXPECT_EQ(s.walls[2].body->rigid_every, 3);
+    EXPECT_DOUBLE_EQ(s.walls[3].motion.path_displacements[1].z, 0.1);
+
+    // Overridden values are validated and reported at --set, maps created
+    // by an override included.
+    const auto diags =
+        errors(kEquipmentScene, {"walls.lid.body.density=1000", "walls.door.body.rigid_every=0",
+                                 "walls.belt.motion.oscillation.amplitude=0.01"});
+    ASSERT_EQ(diags.size(), 4u) << dump(diags);
+    for (const Diagnostic& d : diags) EXPECT_EQ(d.where.file, "--set") << dump(diags);
+    std::vector<std::string> lines;
+    for (const Diagnostic& d : diags) lines.push_back(grist::scene::format_diagnostic(d));
+    const std::vector<std::string> expected = {
+        "--set walls[1].body.density: give either mass or density, not both",
+        "--set walls[2].body.rigid_every: rigid_every 0 must be an integer >= 1",
+        "--set walls[3].motion.oscillation.direction: missing required key 'direction' (a "
+        "non-zero 3-vector)",
+        "--set walls[3].motion.oscillation.frequency: missing required key 'frequency' (Hz, > 0)",
+    };
+    for (const std::string& e : expected)
+        EXPECT_NE(std::find(lines.begin(), lines.end(), e), lines.end()) << "missing: " << e << "\n"
+                                                                         << dump(diags);
 }
 
 TEST(SceneDiagnosticFormat, Layout) {
