@@ -2,6 +2,8 @@
 // and why it exchanges momentum exactly: simulation.hpp).
 #include "simulation.hpp"
 
+#include <limits>
+
 namespace grist::coupling {
 
 void Simulation::advance_rigid() {
@@ -34,6 +36,18 @@ bool Simulation::step() {
                                           s.angular_velocity);
         }
     if (!dem.step()) return false;
+    // Presses driven to a target force: once the particles push back along
+    // the travel with that force, the travel reverses from this instant (a
+    // translation of -2 v from now on, so the pose stays continuous).
+    for (Wall& w : dem.walls) {
+        if (w.reverse_at_force <= 0.0 || w.reversed_at >= 0.0) continue;
+        const Vec3 travel = unit_or_zero(w.reverse_velocity);
+        if (-dot(w.force, travel) >= w.reverse_at_force) {
+            w.reversed_at = dem.time;
+            w.profile.add(MotionTerm::translation(-2.0 * w.reverse_velocity).active_between(
+                dem.time, std::numeric_limits<double>::infinity()));
+        }
+    }
     if (!links.empty())
         advance_rigid();
     else

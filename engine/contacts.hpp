@@ -64,6 +64,35 @@ struct WallContacts {
     std::size_t size() const { return particle.size(); }
 };
 
+// History saved before a rebuild, addressable by (stable id a, key b): rows
+// by id a (ids are dense and never reused), a short scan over b inside a row.
+struct KeyedHistory {
+    std::vector<std::uint32_t> row;
+    std::vector<std::uint64_t> key_b;
+    std::vector<Vec3> xi;
+
+    void build(std::size_t id_count, const std::vector<std::uint64_t>& a,
+               const std::vector<std::uint64_t>& b, const std::vector<Vec3>& values) {
+        row.assign(id_count + 1, 0);
+        for (std::uint64_t ka : a) ++row[ka + 1];
+        for (std::size_t k = 0; k < id_count; ++k) row[k + 1] += row[k];
+        key_b.resize(a.size());
+        xi.resize(a.size());
+        std::vector<std::uint32_t> fill(row.begin(), row.end() - 1);
+        for (std::size_t k = 0; k < a.size(); ++k) {
+            const std::uint32_t at = fill[a[k]]++;
+            key_b[at] = b[k];
+            xi[at] = values[k];
+        }
+    }
+    Vec3 find(std::uint64_t a, std::uint64_t b) const {
+        if (a + 1 >= row.size()) return {};
+        for (std::uint32_t k = row[a]; k < row[a + 1]; ++k)
+            if (key_b[k] == b) return xi[k];
+        return {};
+    }
+};
+
 // Particle-mesh contacts. One group per (particle, mesh wall) whose mesh
 // came within the skin at the last rebuild, holding the candidate triangles
 // (body frame, from the wall's grid) and up to kMeshSlots live contacts.

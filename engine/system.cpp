@@ -14,35 +14,6 @@ namespace grist {
 
 namespace {
 
-// History saved before a rebuild, addressable by (stable id a, key b): rows
-// by id a (ids are dense and never reused), a short scan over b inside a row.
-struct KeyedHistory {
-    std::vector<std::uint32_t> row;
-    std::vector<std::uint64_t> key_b;
-    std::vector<Vec3> xi;
-
-    void build(std::size_t id_count, const std::vector<std::uint64_t>& a,
-               const std::vector<std::uint64_t>& b, const std::vector<Vec3>& values) {
-        row.assign(id_count + 1, 0);
-        for (std::uint64_t ka : a) ++row[ka + 1];
-        for (std::size_t k = 0; k < id_count; ++k) row[k + 1] += row[k];
-        key_b.resize(a.size());
-        xi.resize(a.size());
-        std::vector<std::uint32_t> fill(row.begin(), row.end() - 1);
-        for (std::size_t k = 0; k < a.size(); ++k) {
-            const std::uint32_t at = fill[a[k]]++;
-            key_b[at] = b[k];
-            xi[at] = values[k];
-        }
-    }
-    Vec3 find(std::uint64_t a, std::uint64_t b) const {
-        if (a + 1 >= row.size()) return {};
-        for (std::uint32_t k = row[a]; k < row[a + 1]; ++k)
-            if (key_b[k] == b) return xi[k];
-        return {};
-    }
-};
-
 // Stable counting sort of entries by law; returns the permutation and fills
 // the batch ranges.
 std::vector<std::uint32_t> partition_by_law(const std::vector<std::uint8_t>& law, LawRanges& begin) {
@@ -151,14 +122,28 @@ bool System::step() {
 
     const double skin = neighbor.skin;
     const double max_disp = std::sqrt(max_d2);
-    double wall_motion = 0.0;
+    // Skin guarantee: a candidate list stays valid while the particles'
+    // displacement plus the boundary's stays below the skin. Primitives
+    // count from the last full rebuild; meshes from their last candidate
+    // rebuild, at which the particles had already moved by up to
+    // mesh_reference_displacement_, so a moving mesh alone only renews the
+    // mesh candidates (no pair rebuild, no re-sort).
+    double primitive_motion = 0.0, mesh_motion = 0.0;
     const double elapsed = time - reference_time_;
-    for (const Wall& wall : walls)
-        wall_motion = std::max(wall_motion, wall.motion_since_rebuild(elapsed, domain_reach()));
-    if (rebuild_pending_ || !have_ref || 2.0 * max_disp >= skin || max_disp + wall_motion >= skin) {
+    for (const Wall& wall : walls) {
+        const double moved = wall.motion_since_rebuild(elapsed, domain_reach());
+        if (wall.kind == geometry::PrimitiveKind::Mesh)
+            mesh_motion = std::max(mesh_motion, moved);
+        else
+            primitive_motion = std::max(primitive_motion, moved);
+    }
+    if (rebuild_pending_ || !have_ref || 2.0 * max_disp >= skin || max_disp + primitive_motion >= skin ||
+        max_disp + mesh_reference_displacement_ >= skin) {
         const bool resort = neighbor.sort_every > 0 &&
                             (rebuilds_ % static_cast<std::uint64_t>(neighbor.sort_every)) == 0;
         rebuild(resort);
+    } else if (max_disp + mesh_reference_displacement_ + mesh_motion >= skin) {
+        rebuild_mesh_groups(max_disp);
     }
     compute_forces(dt, /*forces_preset=*/true, /*defer_wall_gather=*/true);
 
@@ -228,22 +213,7 @@ void System::rebuild(bool resort) {
         }
         wall_history.build(id_count, a, b, values);
     }
-    // Mesh groups: the whole slot set of a (particle, wall) group moves to
-    // the new group of the same pair; the values carry the old group index.
-    MeshContacts old_mesh;
-    std::swap(old_mesh, mesh_contacts_);
-    KeyedHistory mesh_history;
-    {
-        std::vector<std::uint64_t> a, b;
-        std::vector<Vec3> values;
-        for (std::size_t g = 0; g < old_mesh.size(); ++g) {
-            if (old_mesh.live[g] == 0) continue;
-            a.push_back(P.id[old_mesh.particle[g]]);
-            b.push_back(old_mesh.wall[g]);
-            values.push_back(Vec3{static_cast<double>(g) + 1.0, 0, 0});
-        }
-        mesh_history.build(id_count, a, b, values);
-    }
+    const MeshHistory mesh_history = save_mesh_history();
 
     // 2. Remove particles that left the domain.
     {
@@ -327,24 +297,61 @@ void System::rebuild(bool resort) {
             P.id[wall_contacts_.particle[k]],
             wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
 
-    MeshContacts& M = mesh_contacts_;
-    for (std::size_t g = 0; g < M.size(); ++g) {
-        const double found = mesh_history.find(P.id[M.particle[g]], M.wall[g]).x;
-        if (found == 0.0) continue;
-        const std::size_t old_g = static_cast<std::size_t>(found) - 1;
-        M.live[g] = old_mesh.live[old_g];
-        for (int s = 0; s < kMeshSlots; ++s) {
-            M.xi[g * kMeshSlots + s] = old_mesh.xi[old_g * kMeshSlots + s];
-            M.normal[g * kMeshSlots + s] = old_mesh.normal[old_g * kMeshSlots + s];
-        }
-    }
+    carry_mesh_history(mesh_history);
 
     reference_position_ = P.position;
     reference_time_ = time;
+    mesh_reference_displacement_ = 0.0;
     for (Wall& w : walls) {
         w.rotation_at_rebuild = w.rotation;
         w.origin_at_rebuild = w.origin;
     }
+}
+
+// Mesh groups: the whole slot set of a (particle, wall) group moves to the
+// new group of the same pair, found by stable particle id.
+System::MeshHistory System::save_mesh_history() {
+    MeshHistory h;
+    std::swap(h.groups, mesh_contacts_);
+    std::vector<std::uint64_t> a, b;
+    std::vector<Vec3> values;
+    for (std::size_t g = 0; g < h.groups.size(); ++g) {
+        if (h.groups.live[g] == 0) continue;
+        a.push_back(particles.id[h.groups.particle[g]]);
+        b.push_back(h.groups.wall[g]);
+        values.push_back(Vec3{static_cast<double>(g) + 1.0, 0, 0});  // the old group, + 1
+    }
+    h.index.build(static_cast<std::size_t>(next_id_), a, b, values);
+    return h;
+}
+
+void System::carry_mesh_history(const MeshHistory& h) {
+    MeshContacts& M = mesh_contacts_;
+    for (std::size_t g = 0; g < M.size(); ++g) {
+        const double found = h.index.find(particles.id[M.particle[g]], M.wall[g]).x;
+        if (found == 0.0) continue;
+        const std::size_t old_g = static_cast<std::size_t>(found) - 1;
+        M.live[g] = h.groups.live[old_g];
+        for (int s = 0; s < kMeshSlots; ++s) {
+            M.xi[g * kMeshSlots + s] = h.groups.xi[old_g * kMeshSlots + s];
+            M.normal[g * kMeshSlots + s] = h.groups.normal[old_g * kMeshSlots + s];
+        }
+    }
+}
+
+// Only the moving meshes went past the skin: new candidate triangles for
+// every particle, history carried, particle order and pair list untouched.
+void System::rebuild_mesh_groups(double particle_displacement) {
+    ++mesh_rebuilds_;
+    const MeshHistory h = save_mesh_history();
+    build_mesh_contacts();
+    carry_mesh_history(h);
+    mesh_reference_displacement_ = particle_displacement;
+    for (Wall& w : walls)
+        if (w.kind == geometry::PrimitiveKind::Mesh) {
+            w.rotation_at_rebuild = w.rotation;
+            w.origin_at_rebuild = w.origin;
+        }
 }
 
 void System::build_pairs(const std::vector<std::uint32_t>& cell_start,

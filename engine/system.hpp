@@ -85,6 +85,7 @@ public:
     double max_overlap_ratio() const { return max_overlap_ratio_; }  // over the run, delta/R_min
     double current_max_overlap_ratio() const { return current_overlap_ratio_; }
     std::uint64_t rebuild_count() const { return rebuilds_; }
+    std::uint64_t mesh_rebuild_count() const { return mesh_rebuilds_; }  // mesh candidates only
     std::uint64_t removed_count() const { return removed_; }
     std::size_t active_pair_contacts() const;
     std::size_t active_wall_contacts() const;
@@ -105,6 +106,14 @@ private:
                      const Vec3& grid_lo, double cell_size);
     void build_wall_contacts();
     void build_mesh_contacts();
+    // The mesh groups before a rebuild, indexed by (stable particle id, wall).
+    struct MeshHistory {
+        MeshContacts groups;
+        KeyedHistory index;
+    };
+    MeshHistory save_mesh_history();
+    void carry_mesh_history(const MeshHistory& h);
+    void rebuild_mesh_groups(double particle_displacement);
     // forces_preset: force = m g and torque = 0 were already set (by the drift).
     // defer_wall_gather: leave the wall-contact slots for the caller to add
     // (the closing kick does it in its own pass).
@@ -127,6 +136,8 @@ private:
     double max_displacement2_ = 0.0;
     bool rebuild_pending_ = true;
     std::uint64_t rebuilds_ = 0;
+    std::uint64_t mesh_rebuilds_ = 0;
+    double mesh_reference_displacement_ = 0.0;  // particle displacement at the last mesh-only rebuild
     std::uint64_t removed_ = 0;
     ParticleId next_id_ = 0;
     double max_overlap_ratio_ = 0.0;

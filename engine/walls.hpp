@@ -61,6 +61,14 @@ struct Wall {
     // Sets surface_velocity from a world-frame velocity at t = 0.
     void set_conveyor_velocity(const Vec3& world) { surface_velocity = rotation0.transpose_times(world); }
 
+    // A press: translating at `reverse_velocity` through `profile` until the
+    // particles push back with this force along the travel (N, 0 = never);
+    // then the profile gets a term that reverses the travel (see
+    // coupling::Simulation::step). reversed_at is the time that happened.
+    double reverse_at_force = 0.0;
+    Vec3 reverse_velocity{};
+    double reversed_at = -1.0;
+
     // Pose set from outside (a dynamic Bullet body) instead of `motion`:
     // set_time() then leaves the pose alone; set_pose() writes it.
     bool externally_driven = false;

@@ -396,6 +396,10 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             wall.motion.rotation_point = w.motion.rotation_point;
         } else {
             wall.profile = to_engine(w.motion, wall.origin0);
+            if (w.motion.reverse_at_force) {
+                wall.reverse_at_force = *w.motion.reverse_at_force;
+                wall.reverse_velocity = w.motion.velocity;
+            }
         }
         wall.set_conveyor_velocity(w.conveyor_velocity);
         wall.set_time(0.0);

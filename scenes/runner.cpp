@@ -66,6 +66,47 @@ void check_output_names(const Scene& scene) {
     if (!problems.empty()) throw SceneError(std::move(problems));
 }
 
+const std::vector<std::string> kSeriesColumns = {"time", "particles", "kinetic_energy", "contacts",
+                                                  "max_overlap_over_radius"};
+
+// Walls that move (prescribed motion or a Bullet body) also get their
+// origin's position and velocity in walls.csv.
+bool wall_moves(const Wall& w) { return w.externally_driven || w.profile.moving() || w.motion.moving(); }
+
+std::vector<std::string> wall_csv_columns(const System& dem) {
+    std::vector<std::string> columns{"time"};
+    for (const Wall& w : dem.walls) {
+        for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"}) columns.push_back(w.name + c);
+        if (wall_moves(w))
+            for (const char* c : {"_x", "_y", "_z", "_vx", "_vy", "_vz"}) columns.push_back(w.name + c);
+    }
+    return columns;
+}
+
+bool has_column(const std::vector<std::string>& columns, const std::string& c) {
+    return std::find(columns.begin(), columns.end(), c) != columns.end();
+}
+
+// Which CSV a plot reads: the first of series.csv and walls.csv holding all
+// its columns; throws a located BuildError when neither does.
+std::string plot_source(const PlotDef& plot, const System& dem) {
+    const std::vector<std::string> walls = wall_csv_columns(dem);
+    for (const auto& [file, columns] : {std::pair{"series.csv", kSeriesColumns}, std::pair{"walls.csv", walls}}) {
+        bool all = has_column(columns, plot.x);
+        for (const std::string& y : plot.y) all = all && has_column(columns, y);
+        if (all) return file;
+    }
+    std::string missing;
+    for (const std::string& c : plot.y)
+        if (!has_column(kSeriesColumns, c) && !has_column(walls, c)) missing += " '" + c + "'";
+    if (!has_column(kSeriesColumns, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
+    std::string known;
+    for (const std::string& c : walls) known += " " + c;
+    throw BuildError(plot.where, missing.empty()
+                                     ? "x and y columns must all be in the same file (series.csv or walls.csv)"
+                                     : "no column" + missing + " in series.csv or walls.csv; walls.csv has:" + known);
+}
+
 // Loads, validates and builds; prints every problem and returns false on
 // failure.
 bool prepare(const std::string& scene_path, const RunOptions& options, Scene& scene,
@@ -74,6 +115,7 @@ bool prepare(const std::string& scene_path, const RunOptions& options, Scene& sc
         scene = load_scene(scene_path, options.overrides);
         check_output_names(scene);
         built = build_simulation(scene, sim, BuildOptions{options.allow_large_dt});
+        for (const PlotDef& plot : scene.output.plots) plot_source(plot, sim.dem);
     } catch (const SceneError& e) {
         std::cerr << e.what();
         if (!std::string(e.what()).ends_with("\n")) std::cerr << "\n";
@@ -105,8 +147,10 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
 
 // Also removes the temporary files a killed run (SIGKILL, power loss) may
 // have left next to them.
-void remove_previous_outputs(const fs::path& dir) {
+void remove_previous_outputs(const fs::path& dir, const std::vector<PlotDef>& plots) {
     std::error_code ec;
+    for (const PlotDef& p : plots)
+        for (const char* suffix : {"", ".tmp", ".tmp.gp", ".tmp.log"}) fs::remove(dir / (p.file + suffix), ec);
     for (const std::string name : {"summary.json", "particles.pvd", "geometry.pvd", "series.csv", "walls.csv",
                                    "kinetic_energy.png", "final_particles.csv"})
         for (const char* suffix : {"", ".tmp"}) fs::remove(dir / (name + suffix), ec);
@@ -227,7 +271,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         std::cerr << "grist: cannot create output folder " << out << ": " << e.what() << "\n";
         return kExitFailure;
     }
-    remove_previous_outputs(out);
+    remove_previous_outputs(out, scene.output.plots);
     fs::create_directories(out / "particles");
 
     const int threads = omp_get_max_threads();
@@ -240,21 +284,10 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     output::write_json(out / "summary.json", running);
 
     output::PvdSeries pvd(out / "particles.pvd");
-    output::TimeSeriesCsv series(out / "series.csv", {"time", "particles", "kinetic_energy",
-                                                      "contacts", "max_overlap_over_radius"});
-    // Walls that move (prescribed motion or a Bullet body) also get their
-    // origin's position and velocity.
-    std::vector<std::uint8_t> wall_moves;
-    for (const Wall& w : dem.walls)
-        wall_moves.push_back(w.externally_driven || w.profile.moving() || w.motion.moving());
-    std::vector<std::string> wall_columns{"time"};
-    for (std::size_t k = 0; k < dem.walls.size(); ++k) {
-        const Wall& w = dem.walls[k];
-        for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"}) wall_columns.push_back(w.name + c);
-        if (wall_moves[k])
-            for (const char* c : {"_x", "_y", "_z", "_vx", "_vy", "_vz"}) wall_columns.push_back(w.name + c);
-    }
-    output::TimeSeriesCsv wall_series(out / "walls.csv", wall_columns);
+    output::TimeSeriesCsv series(out / "series.csv", kSeriesColumns);
+    std::vector<std::uint8_t> moving_walls;
+    for (const Wall& w : dem.walls) moving_walls.push_back(wall_moves(w));
+    output::TimeSeriesCsv wall_series(out / "walls.csv", wall_csv_columns(dem));
     bool any_mesh = false;
     for (const Wall& w : dem.walls) any_mesh |= w.kind == geometry::PrimitiveKind::Mesh;
     std::optional<output::PvdSeries> geometry_pvd;
@@ -293,7 +326,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         for (std::size_t k = 0; k < dem.walls.size(); ++k) {
             const Wall& w = dem.walls[k];
             for (double v : {w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z}) row.push_back(v);
-            if (wall_moves[k])
+            if (moving_walls[k])
                 for (double v : {w.origin.x, w.origin.y, w.origin.z, w.velocity_now.x, w.velocity_now.y,
                                  w.velocity_now.z})
                     row.push_back(v);
@@ -386,11 +419,23 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         wall_series.flush();
         std::string plot_error;
         bool plotted = false;
+        std::vector<std::string> written_plots;
         if (scene.output.plot && failure.empty()) {
             plotted = output::plot_time_series_png(out / "series.csv", out / "kinetic_energy.png",
                                                    scene.name + ": kinetic energy of the particles",
                                                    "time", {"kinetic_energy"}, "kinetic energy (J)", &plot_error);
             if (!plotted) std::cerr << "grist: warning: no plot written: " << plot_error << "\n";
+            for (const PlotDef& plot : scene.output.plots) {
+                std::string y_label = plot.y_label;
+                if (y_label.empty())
+                    for (const std::string& y : plot.y) y_label += (y_label.empty() ? "" : ", ") + y;
+                const std::string title = plot.title.empty() ? scene.name + ": " + plot.file : plot.title;
+                if (output::plot_time_series_png(out / plot_source(plot, dem), out / plot.file, title, plot.x, plot.y,
+                                                 y_label, &plot_error))
+                    written_plots.push_back(plot.file);
+                else
+                    std::cerr << "grist: warning: " << plot.file << " not written: " << plot_error << "\n";
+            }
         }
 
         output::JsonObject summary;
@@ -426,6 +471,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         summary.set("max_overlap_over_radius", dem.max_overlap_ratio());
         summary.set("kinetic_energy_final", dem.kinetic_energy());
         summary.set("neighbor_rebuilds", static_cast<std::uint64_t>(dem.rebuild_count()));
+        summary.set("mesh_candidate_rebuilds", static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
         summary.set("frames", static_cast<std::int64_t>(frame));
         output::write_json(out / "summary.json", summary);
 
@@ -438,8 +484,11 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             std::printf("%s: %llu steps, %zu particles, %.3g particle-steps/s on %d thread(s), loop %.3g s\n",
                         status.c_str(), static_cast<unsigned long long>(done), dem.particles.size(),
                         particle_steps / std::max(loop_seconds, 1e-12), threads, loop_seconds);
+            std::string extra = geometry_pvd ? ", geometry.pvd (ParaView)" : "";
+            if (plotted) extra += ", kinetic_energy.png";
+            for (const std::string& f : written_plots) extra += ", " + f;
             std::printf("outputs in %s: particles.pvd (ParaView), series.csv, walls.csv, summary.json%s\n",
-                        out.string().c_str(), plotted ? ", kinetic_energy.png" : "");
+                        out.string().c_str(), extra.c_str());
         }
         if (g_stop_signal) {
             std::cerr << "grist: interrupted at t = " << dem.time << " s; outputs are valid up to there\n";

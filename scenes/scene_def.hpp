@@ -76,10 +76,15 @@ struct MotionDef {
     std::vector<Vec3> path_displacements;
     double start = 0.0;   // s, motion.start: the whole motion begins here
     double stop = 1e300;  // s, motion.stop: and holds its pose from here
+    // motion.reverse_at_force (N, > 0): a wall translating at `velocity`
+    // (and nothing else) reverses when the particles push back on it with
+    // this force along its direction of travel (a press driven to a target
+    // force, then back).
+    std::optional<double> reverse_at_force;
     // True when only the constant velocity and rotation are used.
     bool constant() const {
         return speed_table_times.empty() && !oscillation && !angular_oscillation && path_times.empty() &&
-               start == 0.0 && stop == 1e300;
+               start == 0.0 && stop == 1e300 && !reverse_at_force;
     }
 };
 
@@ -198,10 +203,21 @@ struct ParticleSourceDef {
     SourceLocation where;
 };
 
+// output.plots[]: a PNG of columns of series.csv or walls.csv.
+struct PlotDef {
+    std::string file;            // NAME.png in the output folder
+    std::string title;           // default: the scene name and the file
+    std::string x = "time";      // column on the x axis
+    std::vector<std::string> y;  // columns on the y axis (one CSV for x and all y)
+    std::string y_label;         // default: the y columns
+    SourceLocation where;
+};
+
 struct OutputDef {
     double every = 0.0;      // s between ParaView frames; 0 = first and last only
     double log_every = 0.0;  // s between time-series rows; 0 = automatic (1/200 of the run)
-    bool plot = true;        // write a PNG of the headline quantity with gnuplot
+    bool plot = true;        // write a PNG of the headline quantity with gnuplot (and the plots below)
+    std::vector<PlotDef> plots;
 };
 
 struct Scene {

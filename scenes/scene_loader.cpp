@@ -859,8 +859,8 @@ void Loader::read_motion(const Val& v, MotionDef& md) {
                 "a map with velocity, rotation, oscillation, angular_oscillation, path, start, "
                 "stop");
     if (!m.ok()) return;
-    m.check_keys(
-        {"velocity", "rotation", "oscillation", "angular_oscillation", "path", "start", "stop"});
+    m.check_keys({"velocity", "rotation", "oscillation", "angular_oscillation", "path", "start", "stop",
+                  "reverse_at_force"});
     if (auto n = m.get("velocity"))
         if (auto x = vec3(*n)) md.velocity = *x;
     if (auto n = m.get("rotation")) read_rotation(*n, md);
@@ -887,6 +887,16 @@ void Loader::read_motion(const Val& v, MotionDef& md) {
                      "stop " + n->node.Scalar() + " must be > start " + num_text(*start) + " (s)");
         else if (x)
             md.stop = *x;
+    }
+    if (auto n = m.get("reverse_at_force")) {
+        if (auto x = positive(*n, "N")) md.reverse_at_force = *x;
+        const bool only_velocity = !m.has("rotation") && !m.has("oscillation") && !m.has("angular_oscillation") &&
+                                   !m.has("path") && !m.has("stop");
+        if (!only_velocity || !(norm2(md.velocity) > 0.0))
+            error_at(*n,
+                     "reverse_at_force needs a motion that is a constant, non-zero velocity only, with an "
+                     "optional start (a press driven at constant speed until the particles push back with "
+                     "this force)");
     }
 }
 
@@ -1411,9 +1421,43 @@ void Loader::read_particles(const Val& item, std::size_t k, Scene& s) {
 }
 
 void Loader::read_output(const Val& v, OutputDef& o) {
-    MapReader m(*this, v, "a map with every, log_every, plot");
+    MapReader m(*this, v, "a map with every, log_every, plot, plots");
     if (!m.ok()) return;
-    m.check_keys({"every", "log_every", "plot"});
+    m.check_keys({"every", "log_every", "plot", "plots"});
+    if (auto n = m.get("plots"))
+        if (auto items = list(*n, "plots (maps with file, x, y)"))
+            for (const Val& item : *items) {
+                MapReader p(*this, item, "a plot (a map with file, x, y, title, y_label)");
+                if (!p.ok()) continue;
+                p.check_keys({"file", "x", "y", "title", "y_label"});
+                PlotDef d;
+                d.where = location(item.key_mark, item.path);
+                if (auto f = p.require("file", "a PNG file name, e.g. torque.png"))
+                    if (auto x = name(*f)) {
+                        const bool plain = x->find('/') == std::string::npos && x->find('\\') == std::string::npos;
+                        if (!plain || x->size() < 5 || x->substr(x->size() - 4) != ".png")
+                            error_at(*f, "expected a file name ending in .png (written in the output folder), got '" +
+                                             *x + "'");
+                        else
+                            d.file = *x;
+                    }
+                if (auto f = p.get("x"))
+                    if (auto x = name(*f)) d.x = *x;
+                if (auto f = p.require("y", "a column name or a list of them (series.csv or walls.csv)")) {
+                    if (f->node.IsScalar()) {
+                        if (auto x = name(*f)) d.y.push_back(*x);
+                    } else if (auto cols = list(*f, "column names")) {
+                        for (const Val& c : *cols)
+                            if (auto x = name(c)) d.y.push_back(*x);
+                        if (cols->empty()) error_at(*f, "expected at least one column name");
+                    }
+                }
+                if (auto f = p.get("title"))
+                    if (auto x = text(*f, "a title")) d.title = *x;
+                if (auto f = p.get("y_label"))
+                    if (auto x = text(*f, "an axis label")) d.y_label = *x;
+                o.plots.push_back(std::move(d));
+            }
     if (auto n = m.get("every"))
         if (auto x = non_negative(*n, "s")) o.every = *x;
     if (auto n = m.get("log_every"))
