@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "build_system.hpp"
 #include "scene_loader.hpp"
 
 namespace grist::scene {
@@ -23,7 +24,26 @@ TEST(Catalogue, EveryShippedSceneValidates) {
             ADD_FAILURE() << entry.path() << ":\n" << e.what();
         }
     }
-    EXPECT_GE(count, 2);
+    EXPECT_GE(count, 6);
+}
+
+// ... and must build (meshes read, bodies made, particles placed) and take
+// its first steps with finite state and every body where it should be.
+TEST(Catalogue, EveryShippedSceneBuildsAndSteps) {
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue")) {
+        if (entry.path().extension() != ".yaml") continue;
+        SCOPED_TRACE(entry.path().string());
+        const Scene scene = load_scene(entry.path().string());
+        coupling::Simulation sim;
+        try {
+            build_simulation(scene, sim);
+        } catch (const BuildError& e) {
+            ADD_FAILURE() << e.what();
+            continue;
+        }
+        for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.step()) << "step " << k;
+        for (const Wall& w : sim.dem.walls) EXPECT_TRUE(all_finite(w.origin) && all_finite(w.force)) << w.name;
+    }
 }
 
 }  // namespace
