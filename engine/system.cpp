@@ -726,16 +726,35 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
 }
 
 void System::accumulate_wall_loads(double load_dt) {
-    for (Wall& w : walls) w.force = w.torque = Vec3{};
     const WallContacts& W = wall_contacts_;
     // Angular momentum balance: the wall receives -F about its origin plus the
     // reaction of every couple on the particle: -(cross(x - o, F) + T).
-    for (std::size_t k = 0; k < W.size(); ++k) {
-        if (W.overlap[k] <= 0.0) continue;
-        Wall& w = walls[W.wall[k]];
-        const Vec3& x = particles.position[W.particle[k]];
-        w.force -= W.force[k];
-        w.torque -= cross(x - w.origin, W.force[k]) + W.torque[k];
+    // Summed in chunks of a fixed size (never depending on the thread
+    // count), each chunk by one thread, then the chunks in order: the same
+    // bits on any number of threads.
+    constexpr std::size_t kChunk = 4096;
+    const std::size_t nw = walls.size();
+    const std::size_t chunks = (W.size() + kChunk - 1) / kChunk;
+    wall_load_chunks_.assign(2 * nw * chunks, Vec3{});
+#pragma omp parallel for schedule(static) if (parallel_)
+    for (std::size_t c = 0; c < chunks; ++c) {
+        Vec3* part = wall_load_chunks_.data() + 2 * nw * c;
+        const std::size_t end = std::min(W.size(), (c + 1) * kChunk);
+        for (std::size_t k = c * kChunk; k < end; ++k) {
+            if (W.overlap[k] <= 0.0) continue;
+            const std::size_t wi = W.wall[k];
+            const Vec3& x = particles.position[W.particle[k]];
+            part[2 * wi] -= W.force[k];
+            part[2 * wi + 1] -= cross(x - walls[wi].origin, W.force[k]) + W.torque[k];
+        }
+    }
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+        Wall& w = walls[wi];
+        w.force = w.torque = Vec3{};
+        for (std::size_t c = 0; c < chunks; ++c) {
+            w.force += wall_load_chunks_[2 * nw * c + 2 * wi];
+            w.torque += wall_load_chunks_[2 * nw * c + 2 * wi + 1];
+        }
     }
     // Mesh contacts, in group order; per triangle, the magnitudes of the
     // normal and tangential parts and their time integrals.

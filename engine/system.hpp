@@ -128,6 +128,7 @@ private:
     PairContacts pairs_;
     std::array<int, 3> grid_axes_{0, 1, 2};
     std::vector<int> layer_owner_;
+    std::vector<Vec3> wall_load_chunks_;  // scratch of accumulate_wall_loads
     bool parallel_ = false;  // at least min_parallel_particles at the last rebuild  // scratch: thread of each layer in the current phase  // cell numbering: fastest .. slowest axis
     WallContacts wall_contacts_;
     MeshContacts mesh_contacts_;
