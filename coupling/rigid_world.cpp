@@ -9,6 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -394,6 +395,17 @@ BodyId RigidWorld::add_body(const BodySpec& spec) {
         rigid.setLinearVelocity(to_bullet(spec.velocity));
         rigid.setAngularVelocity(to_bullet(spec.angular_velocity));
         if (!spec.gravity) rigid.setFlags(rigid.getFlags() | BT_DISABLE_WORLD_GRAVITY);
+        // Bullet's implicit gyroscopic step solves a 3x3 system with
+        // btMatrix3x3::solve33, which skips the solve when the determinant is
+        // below DBL_EPSILON (an absolute threshold): for centimetre-scale
+        // parts (principal moments below ~6e-6 kg m^2) the gyroscopic term
+        // silently vanishes and a free spin keeps w instead of I w. Such
+        // bodies use Bullet's explicit gyroscopic torque, which needs no
+        // solve (first order in the step, like the implicit one).
+        const double moment_product = principal_moments.x() * principal_moments.y() * principal_moments.z();
+        if (moment_product < 1e3 * DBL_EPSILON)
+            rigid.setFlags((rigid.getFlags() & ~BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY) |
+                           BT_ENABLE_GYROSCOPIC_FORCE_EXPLICIT);
     }
     b.set_state = {spec.rotation, spec.com_position,
                    spec.kind == BodyKind::Static ? Vec3{} : spec.velocity,

@@ -35,6 +35,41 @@ struct RangeResult {
     std::uint32_t touching = 0;  // pairs in contact
 };
 
+// The extra history of contact k of a list (pairs, walls) or of mesh slot k:
+// the list's arrays for the laws that keep it, a local otherwise (never
+// touched, so it compiles away).
+struct StateRefs {
+    NormalState* normal;
+    Vec3* rolling;
+};
+
+template <class Law, class List>
+inline StateRefs state_refs(List& L, std::size_t normal_index, std::size_t rolling_index, NormalState& local_state,
+                            Vec3& local_rolling) {
+    StateRefs s{&local_state, &local_rolling};
+    if constexpr (Law::has_normal_state) s.normal = &L.normal_state[normal_index];
+    if constexpr (Law::has_rolling_state) s.rolling = &L.rolling_spring[rolling_index];
+    return s;
+}
+
+// A contact that ended forgets its extra state (force-laws.md section 5 rule 3).
+template <class Law, class List>
+inline void reset_state_unless(List& L, std::size_t normal_index, std::size_t rolling_index, double keep) {
+    if constexpr (Law::has_normal_state) {
+        NormalState& st = L.normal_state[normal_index];
+        st.a *= keep;
+        st.b *= keep;
+    }
+    if constexpr (Law::has_rolling_state) L.rolling_spring[rolling_index] *= keep;
+}
+
+// EPSD rolling inertia, force-laws.md 6.2.4: I_r = 1.4 (m_i R_i^2)(m_j R_j^2) /
+// (m_i R_i^2 + m_j R_j^2); wall: 1.4 m_i R_i^2.
+inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
+    const double a = m_i * r_i * r_i, b = m_j * r_j * r_j;
+    return 1.4 * a * b / (a + b);
+}
+
 template <class Law>
 RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi,
                   Vec3* force, Vec3* torque) {
@@ -60,6 +95,7 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         C.overlap[k] = 0.0;
         const double keep = touch ? 1.0 : 0.0;
         C.xi[k] *= keep;  // a contact that ended forgets its spring
+        reset_state_unless<Law>(C, k - C.normal_state_base, k - C.rolling_base, keep);
     }
     for (std::uint32_t m = lo; m < count; ++m) {
         const std::uint32_t k = touching[m];
@@ -85,7 +121,12 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         const PairParams& pp = params[mat[i] * nmat + mat[j]];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = C.lin[k - C.linear_base];
-        const ContactResult r = Law::apply(pp, g, dt, lin, C.xi[k]);
+        if constexpr (Law::has_rolling_state) g.rolling_inertia = epsd_inertia(mass[i], rad[i], mass[j], rad[j]);
+        NormalState local_state;
+        Vec3 local_rolling;
+        const StateRefs st =
+            state_refs<Law>(C, k - C.normal_state_base, k - C.rolling_base, local_state, local_rolling);
+        const ContactResult r = Law::apply(pp, g, dt, lin, C.xi[k], *st.normal, *st.rolling);
         force[i] += r.force_i;
         force[j] -= r.force_i;
         torque[i] += r.torque_i;
@@ -114,6 +155,7 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
         const geometry::FeatureDistance fd = wall.feature_distance(W.feature[k], x);
         const double overlap = r - fd.distance;
         if (!(overlap > 0.0)) {
+            reset_state_unless<Law>(W, k - W.normal_state_base, k - W.rolling_base, 0.0);
             W.xi[k] = Vec3{};
             W.force[k] = W.torque[k] = Vec3{};
             W.overlap[k] = 0.0;
@@ -137,7 +179,12 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
         const PairParams& pp = params[P.material[p] * nmat + wall.material];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[k - W.linear_base];
-        const ContactResult res = Law::apply(pp, g, dt, lin, W.xi[k]);
+        if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
+        NormalState local_state;
+        Vec3 local_rolling;
+        const StateRefs st =
+            state_refs<Law>(W, k - W.normal_state_base, k - W.rolling_base, local_state, local_rolling);
+        const ContactResult res = Law::apply(pp, g, dt, lin, W.xi[k], *st.normal, *st.rolling);
         W.force[k] = res.force_i;
         W.torque[k] = res.torque_i;
         W.overlap[k] = overlap;
@@ -177,6 +224,15 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
         Vec3 old_xi[kMeshSlots], old_normal[kMeshSlots];
         bool taken[kMeshSlots] = {};
         for (int s = 0; s < old_live; ++s) old_xi[s] = M.xi[s0 + s], old_normal[s] = M.normal[s0 + s];
+        // The laws' extra state travels with the spring (slot indices of this group).
+        const std::size_t ns0 = static_cast<std::size_t>(grp - M.normal_state_base) * kMeshSlots;
+        const std::size_t rs0 = static_cast<std::size_t>(grp - M.rolling_base) * kMeshSlots;
+        [[maybe_unused]] NormalState old_state[kMeshSlots];
+        [[maybe_unused]] Vec3 old_rolling[kMeshSlots];
+        if constexpr (Law::has_normal_state)
+            for (int s = 0; s < old_live; ++s) old_state[s] = M.normal_state[ns0 + s];
+        if constexpr (Law::has_rolling_state)
+            for (int s = 0; s < old_live; ++s) old_rolling[s] = M.rolling_spring[rs0 + s];
         const PairParams& pp = params[P.material[p] * nmat + wall.material];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = M.lin[grp - M.linear_base];
@@ -191,7 +247,13 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
                 if (!taken[s] && d > best_dot) best = s, best_dot = d;
             }
             Vec3 xi{};
-            if (best >= 0) taken[best] = true, xi = old_xi[best];
+            NormalState state{};
+            Vec3 rolling{};
+            if (best >= 0) {
+                taken[best] = true, xi = old_xi[best];
+                if constexpr (Law::has_normal_state) state = old_state[best];
+                if constexpr (Law::has_rolling_state) rolling = old_rolling[best];
+            }
             ContactGeometry g;
             g.normal = n;
             g.overlap = r - found[c].distance;
@@ -206,7 +268,10 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
             g.radius_j = 0.0;
             g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
             g.spin_j = Vec3{};
-            const ContactResult res = Law::apply(pp, g, dt, lin, xi);
+            if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
+            const ContactResult res = Law::apply(pp, g, dt, lin, xi, state, rolling);
+            if constexpr (Law::has_normal_state) M.normal_state[ns0 + c] = state;
+            if constexpr (Law::has_rolling_state) M.rolling_spring[rs0 + c] = rolling;
             M.xi[slot] = xi;
             M.normal[slot] = n;
             M.overlap[slot] = g.overlap;
@@ -221,6 +286,8 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
         for (int s = count; s < kMeshSlots; ++s) {
             M.xi[s0 + s] = Vec3{};
             M.overlap[s0 + s] = 0.0;
+            if constexpr (Law::has_normal_state) M.normal_state[ns0 + s] = NormalState{};
+            if constexpr (Law::has_rolling_state) M.rolling_spring[rs0 + s] = Vec3{};
         }
         M.live[grp] = static_cast<std::uint8_t>(count);
         M.force[grp] = f_sum;
@@ -231,8 +298,16 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
 
 using HertzMindlinLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>;
 using HertzMindlinCdtLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
+using HertzMindlinRvdLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Rvd>;
+using HertzMindlinEpsdLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Epsd>;
+using HertzMindlinCohesionLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None, true>;
+using HertzMindlinCdtCohesionLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt, true>;
 using LinearSpringLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
 using LinearSpringCdtLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
+using HystereticSpringLaw = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::None>;
+using HystereticSpringCdtLaw = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::Cdt>;
+using RockyHysteresisLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None>;
+using RockyHysteresisCdtLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::Cdt>;
 
 // Runs f.template operator()<Law>() for the law's type: the one switch on
 // the law, taken once per batch or range.
@@ -241,10 +316,18 @@ decltype(auto) with_law(LawId law, F&& f) {
     switch (law) {
         case LawId::HertzMindlin: return f.template operator()<HertzMindlinLaw>();
         case LawId::HertzMindlinCdt: return f.template operator()<HertzMindlinCdtLaw>();
+        case LawId::HertzMindlinRvd: return f.template operator()<HertzMindlinRvdLaw>();
+        case LawId::HertzMindlinEpsd: return f.template operator()<HertzMindlinEpsdLaw>();
+        case LawId::HertzMindlinCohesion: return f.template operator()<HertzMindlinCohesionLaw>();
+        case LawId::HertzMindlinCdtCohesion: return f.template operator()<HertzMindlinCdtCohesionLaw>();
         case LawId::LinearSpring: return f.template operator()<LinearSpringLaw>();
-        case LawId::LinearSpringCdt: break;
+        case LawId::LinearSpringCdt: return f.template operator()<LinearSpringCdtLaw>();
+        case LawId::HystereticSpring: return f.template operator()<HystereticSpringLaw>();
+        case LawId::HystereticSpringCdt: return f.template operator()<HystereticSpringCdtLaw>();
+        case LawId::RockyHysteresis: return f.template operator()<RockyHysteresisLaw>();
+        case LawId::RockyHysteresisCdt: break;
     }
-    return f.template operator()<LinearSpringCdtLaw>();
+    return f.template operator()<RockyHysteresisCdtLaw>();
 }
 
 inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C, std::uint32_t lo,

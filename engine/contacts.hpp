@@ -32,6 +32,13 @@ struct PairContacts {
     std::vector<Vec3> xi;                  // tangential spring displacement, m
     std::vector<LinearCoefficients> lin;   // linear-law batches only, offset by linear_base
     std::uint32_t linear_base = 0;
+    // Extra per-contact history, sized only for the batches of the laws that
+    // keep it (contact_laws.hpp, force-laws.md section 5) and offset like lin:
+    // hysteretic normal state, EPSD rolling spring (N m, from i's side).
+    std::vector<NormalState> normal_state;
+    std::uint32_t normal_state_base = 0;
+    std::vector<Vec3> rolling_spring;
+    std::uint32_t rolling_base = 0;
     LawRanges law_begin{};
     // Inside each law batch the pairs are grouped by layer (cell slabs across
     // the grid's longest axis; a pair belongs to the lower layer of its two
@@ -56,6 +63,10 @@ struct WallContacts {
     std::vector<Vec3> xi;
     std::vector<LinearCoefficients> lin;
     std::uint32_t linear_base = 0;
+    std::vector<NormalState> normal_state;  // as in PairContacts
+    std::uint32_t normal_state_base = 0;
+    std::vector<Vec3> rolling_spring;
+    std::uint32_t rolling_base = 0;
     LawRanges law_begin{};
     std::vector<Vec3> force, torque;
     std::vector<double> overlap;
@@ -66,13 +77,14 @@ struct WallContacts {
 
 // History saved before a rebuild, addressable by (stable id a, key b): rows
 // by id a (ids are dense and never reused), a short scan over b inside a row.
-struct KeyedHistory {
+template <class T>
+struct KeyedValues {
     std::vector<std::uint32_t> row;
     std::vector<std::uint64_t> key_b;
-    std::vector<Vec3> xi;
+    std::vector<T> xi;
 
     void build(std::size_t id_count, const std::vector<std::uint64_t>& a,
-               const std::vector<std::uint64_t>& b, const std::vector<Vec3>& values) {
+               const std::vector<std::uint64_t>& b, const std::vector<T>& values) {
         row.assign(id_count + 1, 0);
         for (std::uint64_t ka : a) ++row[ka + 1];
         for (std::size_t k = 0; k < id_count; ++k) row[k + 1] += row[k];
@@ -85,13 +97,14 @@ struct KeyedHistory {
             xi[at] = values[k];
         }
     }
-    Vec3 find(std::uint64_t a, std::uint64_t b) const {
+    T find(std::uint64_t a, std::uint64_t b) const {
         if (a + 1 >= row.size()) return {};
         for (std::uint32_t k = row[a]; k < row[a + 1]; ++k)
             if (key_b[k] == b) return xi[k];
         return {};
     }
 };
+using KeyedHistory = KeyedValues<Vec3>;
 
 // Particle-mesh contacts. One group per (particle, mesh wall) whose mesh
 // came within the skin at the last rebuild, holding the candidate triangles
@@ -113,6 +126,12 @@ struct MeshContacts {
     std::vector<std::uint32_t> candidate;        // triangle ids, ascending per group
     std::vector<LinearCoefficients> lin;         // linear-law groups, offset by linear_base
     std::uint32_t linear_base = 0;
+    // Per slot of the groups of the laws that keep them: slot s of group g
+    // is (g - base) * kMeshSlots + s; handed over by normal like xi.
+    std::vector<NormalState> normal_state;
+    std::uint32_t normal_state_base = 0;
+    std::vector<Vec3> rolling_spring;
+    std::uint32_t rolling_base = 0;
     LawRanges law_begin{};
     std::vector<std::uint8_t> live;  // contacts in slots [0, live) of each group
     // Per slot.

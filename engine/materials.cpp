@@ -1,9 +1,11 @@
 // Pair-property mixing (force-laws.md section 2) and the law registry.
 #include "materials.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 namespace grist {
 
@@ -11,16 +13,66 @@ const char* law_name(LawId law) {
     switch (law) {
         case LawId::HertzMindlin: return "hertz_mindlin";
         case LawId::HertzMindlinCdt: return "hertz_mindlin+cdt";
+        case LawId::HertzMindlinRvd: return "hertz_mindlin+rvd";
+        case LawId::HertzMindlinEpsd: return "hertz_mindlin+epsd";
+        case LawId::HertzMindlinCohesion: return "hertz_mindlin+cohesion";
+        case LawId::HertzMindlinCdtCohesion: return "hertz_mindlin+cdt+cohesion";
         case LawId::LinearSpring: return "linear_spring";
         case LawId::LinearSpringCdt: return "linear_spring+cdt";
+        case LawId::HystereticSpring: return "hysteretic_spring";
+        case LawId::HystereticSpringCdt: return "hysteretic_spring+cdt";
+        case LawId::RockyHysteresis: return "rocky_linear_hysteresis";
+        case LawId::RockyHysteresisCdt: return "rocky_linear_hysteresis+cdt";
     }
     return "?";
 }
 
-LawId law_id(NormalLaw normal, RollingLaw rolling) {
-    const bool cdt = rolling == RollingLaw::Cdt;
-    if (normal == NormalLaw::HertzMindlin) return cdt ? LawId::HertzMindlinCdt : LawId::HertzMindlin;
-    return cdt ? LawId::LinearSpringCdt : LawId::LinearSpring;
+LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion) {
+    const bool none = rolling == RollingLaw::None, cdt = rolling == RollingLaw::Cdt;
+    auto refuse = [&](const char* what) -> LawId {
+        throw std::invalid_argument(std::string("contact law not available: ") + what);
+    };
+    switch (normal) {
+        case NormalLaw::HertzMindlin:
+            if (cohesion) {
+                if (none) return LawId::HertzMindlinCohesion;
+                if (cdt) return LawId::HertzMindlinCdtCohesion;
+                return refuse("linear cohesion goes with no rolling model or cdt");
+            }
+            switch (rolling) {
+                case RollingLaw::None: return LawId::HertzMindlin;
+                case RollingLaw::Cdt: return LawId::HertzMindlinCdt;
+                case RollingLaw::Rvd: return LawId::HertzMindlinRvd;
+                case RollingLaw::Epsd: return LawId::HertzMindlinEpsd;
+            }
+            break;
+        case NormalLaw::LinearSpring:
+            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
+            if (none) return LawId::LinearSpring;
+            if (cdt) return LawId::LinearSpringCdt;
+            return refuse("linear_spring goes with rolling model cdt only");
+        case NormalLaw::HystereticSpring:
+            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
+            if (none) return LawId::HystereticSpring;
+            if (cdt) return LawId::HystereticSpringCdt;
+            return refuse("hysteretic_spring goes with rolling model cdt only");
+        case NormalLaw::RockyHysteresis:
+            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
+            if (none) return LawId::RockyHysteresis;
+            if (cdt) return LawId::RockyHysteresisCdt;
+            return refuse("rocky_linear_hysteresis goes with rolling model cdt only");
+    }
+    return refuse("unknown normal law");
+}
+
+// force-laws.md 6.9, "Default yield strength". UNCONFIRMED (section 9 point 1).
+double default_yield_strength(double youngs_modulus, YieldDefault rule) {
+    if (rule == YieldDefault::Required)
+        throw std::invalid_argument("hysteretic spring: yield_strength is required (no default rule)");
+    // K1 = 5 R Y equal to the Hertz secant stiffness (4/3) E sqrt(R delta_ref) at
+    // delta_ref = R/70: Y = (4 E / 15) / sqrt(70).
+    const double y = (4.0 * youngs_modulus / 15.0) / std::sqrt(70.0);
+    return y < 100.0 ? 0.003 * youngs_modulus : y;
 }
 
 double restitution_beta(double e) {
@@ -49,7 +101,8 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
         for (std::size_t b = 0; b < count_; ++b) {
             const InteractionDef& d = defs[a * count_ + b];
             PairParams& p = params_[a * count_ + b];
-            p.law = law_id(d.normal, d.rolling_friction > 0.0 ? RollingLaw::Cdt : RollingLaw::None);
+            p.law = law_id(d.normal, d.rolling_friction > 0.0 ? d.rolling : RollingLaw::None,
+                           d.cohesion_energy_density > 0.0);
             p.e_star = equivalent_youngs_modulus(materials[a], materials[b]);
             p.g_star = equivalent_shear_modulus(materials[a], materials[b]);
             p.beta = restitution_beta(d.restitution);
@@ -59,6 +112,28 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             p.rolling_friction = d.rolling_friction;
             p.characteristic_velocity = d.characteristic_velocity;
             p.restitution = d.restitution;
+            p.linear_damping = -2.0 * p.beta;
+            // Hysteretic spring, force-laws.md 6.9: K1 = 5 R* min(Y_1, Y_2), K2 = K1 / e^2.
+            if (d.normal == NormalLaw::HystereticSpring) {
+                const double y = d.yield_strength > 0.0
+                                     ? d.yield_strength
+                                     : std::min(default_yield_strength(materials[a].youngs_modulus, d.yield_default),
+                                                default_yield_strength(materials[b].youngs_modulus, d.yield_default));
+                p.hyst_k1_per_radius = 5.0 * y;
+            }
+            p.hyst_k2_ratio = 1.0 / (d.restitution * d.restitution);
+            p.hyst_damping = d.damping_factor * p.linear_damping;
+            p.hyst_tangential_factor = d.tangential_stiffness_factor;
+            // Rocky linear hysteresis, force-laws.md 6.12: K_p = E L, K_nu = K_nl / epsilon^2.
+            p.inv_youngs_i = 1.0 / materials[a].youngs_modulus;
+            p.inv_youngs_j = 1.0 / materials[b].youngs_modulus;
+            p.rocky_unload_ratio = p.hyst_k2_ratio;
+            p.rocky_reload_ratio = d.reload == RockyReload::Unloading ? p.rocky_unload_ratio : 1.0;
+            p.rocky_floor = d.unloading_floor;
+            p.rocky_tangential_ratio = d.tangential_stiffness_ratio;
+            p.rvd_sign = d.rvd_form == RvdForm::Relative ? 1.0 : -1.0;
+            p.rolling_damping = d.rolling_damping;
+            p.cohesion_energy_density = d.cohesion_energy_density;
         }
 }
 

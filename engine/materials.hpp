@@ -19,15 +19,69 @@ struct Material {
     double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
 };
 
-enum class NormalLaw : std::uint8_t { HertzMindlin, LinearSpring };
-enum class RollingLaw : std::uint8_t { None, Cdt };
+enum class NormalLaw : std::uint8_t {
+    HertzMindlin,    // force-laws.md 6.1
+    LinearSpring,    // 6.11
+    HystereticSpring,  // EDEM Walton-Braun, 6.9
+    RockyHysteresis,   // Rocky linear hysteresis, 6.12
+};
+enum class RollingLaw : std::uint8_t {
+    None,
+    Cdt,   // EDEM standard, 6.1.3 / 6.2.1
+    Rvd,   // EDEM relative velocity dependent, 6.2.3
+    Epsd,  // elastic-plastic spring-dashpot, 6.2.4
+};
 
-// The laws instantiated by the engine: one kernel per entry. Keep in sync
-// with dispatch_law() in contact_kernels.hpp.
-enum class LawId : std::uint8_t { HertzMindlin, HertzMindlinCdt, LinearSpring, LinearSpringCdt };
-inline constexpr int kLawCount = 4;
+// The laws instantiated by the engine: one kernel per entry, no full cross
+// product. Keep in sync with with_law() in contact_kernels.hpp. The order
+// groups the laws that share a per-contact array (linear constants, normal
+// state, rolling state) into one contiguous run of batches, so each array
+// covers exactly that run (see the *_base offsets in contacts.hpp).
+enum class LawId : std::uint8_t {
+    HertzMindlin,
+    HertzMindlinCdt,
+    HertzMindlinRvd,
+    HertzMindlinEpsd,          // rolling state: [HertzMindlinEpsd]
+    HertzMindlinCohesion,      // + linear cohesion (6.8)
+    HertzMindlinCdtCohesion,
+    LinearSpring,              // linear constants: [LinearSpring, LinearSpringCdt]
+    LinearSpringCdt,
+    HystereticSpring,          // normal state: [HystereticSpring, RockyHysteresisCdt]
+    HystereticSpringCdt,
+    RockyHysteresis,
+    RockyHysteresisCdt,
+};
+inline constexpr int kLawCount = 12;
+inline constexpr LawId kFirstLinearLaw = LawId::LinearSpring;
+inline constexpr LawId kLastLinearLaw = LawId::LinearSpringCdt;
+inline constexpr LawId kFirstNormalStateLaw = LawId::HystereticSpring;
+inline constexpr LawId kLastNormalStateLaw = LawId::RockyHysteresisCdt;
+inline constexpr LawId kFirstRollingStateLaw = LawId::HertzMindlinEpsd;
+inline constexpr LawId kLastRollingStateLaw = LawId::HertzMindlinEpsd;
 const char* law_name(LawId law);
-LawId law_id(NormalLaw normal, RollingLaw rolling);
+// The instantiated law for a combination; throws std::invalid_argument for
+// one that is not in LawId (e.g. linear spring with RVD rolling).
+LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion = false);
+
+// Default yield strength of the hysteretic spring when the scene gives none
+// (force-laws.md 6.9, section 9 point 1). UNCONFIRMED: the source shows only
+// the symbols "4, E, 15, R, 1, 70" and the "< 100 Pa -> 0.003 E" fallback.
+enum class YieldDefault : std::uint8_t {
+    HertzSecant,  // Y = (4/15) E / sqrt(70) (= 0.03187 E), then < 100 Pa -> 0.003 E (the "plausible reading")
+    Required,     // no default: a pair without yield_strength is an error
+};
+double default_yield_strength(double youngs_modulus, YieldDefault rule);
+
+// RVD rolling form (force-laws.md 6.2.3, section 9 point 5).
+enum class RvdForm : std::uint8_t {
+    Relative,     // omega_i - omega_j, tau_j = -tau_i (the recommended, physical form; default)
+    EdemLiteral,  // omega_i + omega_j, tau_j = tau_i, as printed by EDEM (UNCONFIRMED physics)
+};
+
+// Which stiffness multiplies the overlap increment on the loading branch of
+// the Rocky linear hysteresis (force-laws.md 6.12, section 9 point 2).
+// UNCONFIRMED; K_nu reproduces Walton-Braun reloading.
+enum class RockyReload : std::uint8_t { Unloading /* K_nu, default */, Loading /* K_nl */ };
 
 // What a scene says about one pair of materials.
 struct InteractionDef {
@@ -35,10 +89,27 @@ struct InteractionDef {
     double restitution = 0.5;        // -, in (0, 1]
     double friction = 0.5;           // static Coulomb coefficient mu_s
     double rolling_friction = 0.0;   // dimensionless mu_r (multiplies a radius); 0 = no rolling slot
+    RollingLaw rolling = RollingLaw::Cdt;  // the rolling model used when rolling_friction > 0
     double characteristic_velocity = 1.0;  // m/s, linear-spring stiffness rule (force-laws.md 6.11)
+    // Hysteretic spring (6.9).
+    double yield_strength = 0.0;     // Pa, min(Y_1, Y_2) of the pair; 0 = from `yield_default`
+    YieldDefault yield_default = YieldDefault::HertzSecant;
+    double damping_factor = 0.0;     // b_n in [0, 1]; 0 keeps e = sqrt(K1/K2) exact (section 7)
+    double tangential_stiffness_factor = 1.0;  // gamma_t: k_t = gamma_t K1
+    // Rocky linear hysteresis (6.12).
+    double unloading_floor = 0.0;    // lambda >= 0 (UNCONFIRMED value; 0 gives e = epsilon exactly)
+    RockyReload reload = RockyReload::Unloading;
+    double tangential_stiffness_ratio = 1.0;  // r_K: K_tau = r_K K_nl (6.14, UNCONFIRMED default 1)
+    // Rolling variants (6.2).
+    RvdForm rvd_form = RvdForm::Relative;
+    double rolling_damping = 0.3;    // EPSD eta_r (section 9 point 12: 0.3 UNCONFIRMED)
+    // Linear cohesion (6.8): J/m^3; > 0 selects a cohesive Hertz-Mindlin law.
+    double cohesion_energy_density = 0.0;
 };
 
-// Mixed, ready-to-use constants of one ordered material pair.
+// Mixed, ready-to-use constants of one ordered material pair (a, b): the
+// entries that are not symmetric (Rocky's inv_youngs_i/j) belong to a = the
+// contact's particle i and b = its partner j or the wall.
 struct PairParams {
     LawId law = LawId::HertzMindlin;
     double e_star = 0.0;       // Pa, equivalent Young's modulus
@@ -50,6 +121,23 @@ struct PairParams {
     double rolling_friction = 0.0;
     double characteristic_velocity = 1.0;
     double restitution = 1.0;
+    // Hysteretic spring (6.9): K1 = hyst_k1_per_radius R*, K2 = hyst_k2_ratio K1.
+    double hyst_k1_per_radius = 0.0;   // 5 min(Y_1, Y_2), Pa
+    double hyst_k2_ratio = 1.0;        // 1 / e^2
+    double hyst_damping = 0.0;         // b_n (-2 beta): c_n = hyst_damping sqrt(m* k)
+    double hyst_tangential_factor = 1.0;  // gamma_t
+    double linear_damping = 0.0;       // -2 beta = sqrt(4 / (1 + (pi/ln e)^2)): c = linear_damping sqrt(m* k)
+    // Rocky linear hysteresis (6.12).
+    double inv_youngs_i = 0.0, inv_youngs_j = 0.0;  // 1/E of a and b (K_p = E L, L = 2R)
+    double rocky_unload_ratio = 1.0;   // K_nu / K_nl = 1 / epsilon^2
+    double rocky_reload_ratio = 1.0;   // stiffness of the loading increment / K_nl (K_nu or K_nl)
+    double rocky_floor = 0.0;          // lambda
+    double rocky_tangential_ratio = 1.0;  // r_K
+    // Rolling variants (6.2).
+    double rvd_sign = 1.0;             // +1: omega_i - omega_j, tau_j = -tau_i; -1: EDEM literal
+    double rolling_damping = 0.0;      // EPSD eta_r
+    // Linear cohesion (6.8): F_coh = cohesion_energy_density pi R* delta (V2 area).
+    double cohesion_energy_density = 0.0;
 };
 
 // beta of force-laws.md section 2.

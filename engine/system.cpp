@@ -33,6 +33,41 @@ void apply_order(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
     v.swap(tmp);
 }
 
+// Index range of the batches of laws first..last (contiguous in LawId).
+std::pair<std::uint32_t, std::uint32_t> law_span(const LawRanges& r, LawId first, LawId last) {
+    return {r[static_cast<int>(first)], r[static_cast<int>(last) + 1]};
+}
+
+bool is_zero(const NormalState& s) { return s.a == 0.0 && s.b == 0.0; }
+bool is_zero(const Vec3& v) { return v.x == 0.0 && v.y == 0.0 && v.z == 0.0; }
+
+// Sizes a law-only history array for its batches [lo, hi) of a list.
+template <class T>
+void size_for_batches(std::vector<T>& values, std::uint32_t& base, const LawRanges& r, LawId first, LawId last,
+                      std::size_t per_entry = 1) {
+    const auto [lo, hi] = law_span(r, first, last);
+    base = lo;
+    values.assign(static_cast<std::size_t>(hi - lo) * per_entry, T{});
+}
+
+// Saves the non-zero entries of a law-only history array (entry k of the
+// array is list entry base + k) under (key_a(entry), key_b(entry)). Lists
+// without such batches cost nothing.
+template <class T, class KeyA, class KeyB>
+void save_law_history(KeyedValues<T>& out, std::size_t id_count, const std::vector<T>& values, std::uint32_t base,
+                      KeyA key_a, KeyB key_b) {
+    if (values.empty()) return;
+    std::vector<std::uint64_t> a, b;
+    std::vector<T> kept;
+    for (std::size_t k = 0; k < values.size(); ++k) {
+        if (is_zero(values[k])) continue;
+        a.push_back(key_a(base + k));
+        b.push_back(key_b(base + k));
+        kept.push_back(values[k]);
+    }
+    out.build(id_count, a, b, kept);
+}
+
 constexpr std::uint64_t wall_key(std::uint16_t wall, std::uint8_t feature) {
     return (static_cast<std::uint64_t>(wall) << 8) | feature;
 }
@@ -213,6 +248,24 @@ void System::rebuild(bool resort) {
         }
         wall_history.build(id_count, a, b, values);
     }
+    // The laws' extra state (hysteretic normal state, EPSD rolling spring),
+    // keyed like xi; only lists holding such batches have entries.
+    KeyedValues<NormalState> pair_state, wall_state;
+    KeyedValues<Vec3> pair_rolling, wall_rolling;
+    {
+        auto pair_a = [&](std::size_t k) -> std::uint64_t { return P.id[pairs_.i[k]]; };
+        auto pair_b = [&](std::size_t k) -> std::uint64_t { return P.id[pairs_.j[k]]; };
+        auto wall_a = [&](std::size_t k) -> std::uint64_t { return P.id[wall_contacts_.particle[k]]; };
+        auto wall_b = [&](std::size_t k) {
+            return wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]);
+        };
+        save_law_history(pair_state, id_count, pairs_.normal_state, pairs_.normal_state_base, pair_a, pair_b);
+        save_law_history(pair_rolling, id_count, pairs_.rolling_spring, pairs_.rolling_base, pair_a, pair_b);
+        save_law_history(wall_state, id_count, wall_contacts_.normal_state, wall_contacts_.normal_state_base,
+                         wall_a, wall_b);
+        save_law_history(wall_rolling, id_count, wall_contacts_.rolling_spring, wall_contacts_.rolling_base,
+                         wall_a, wall_b);
+    }
     const MeshHistory mesh_history = save_mesh_history();
 
     // 2. Remove particles that left the domain.
@@ -296,6 +349,24 @@ void System::rebuild(bool resort) {
         wall_contacts_.xi[k] = wall_history.find(
             P.id[wall_contacts_.particle[k]],
             wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
+    for (std::size_t k = 0; k < pairs_.normal_state.size(); ++k) {
+        const std::size_t e = pairs_.normal_state_base + k;
+        pairs_.normal_state[k] = pair_state.find(P.id[pairs_.i[e]], P.id[pairs_.j[e]]);
+    }
+    for (std::size_t k = 0; k < pairs_.rolling_spring.size(); ++k) {
+        const std::size_t e = pairs_.rolling_base + k;
+        pairs_.rolling_spring[k] = pair_rolling.find(P.id[pairs_.i[e]], P.id[pairs_.j[e]]);
+    }
+    for (std::size_t k = 0; k < wall_contacts_.normal_state.size(); ++k) {
+        const std::size_t e = wall_contacts_.normal_state_base + k;
+        wall_contacts_.normal_state[k] = wall_state.find(
+            P.id[wall_contacts_.particle[e]], wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
+    }
+    for (std::size_t k = 0; k < wall_contacts_.rolling_spring.size(); ++k) {
+        const std::size_t e = wall_contacts_.rolling_base + k;
+        wall_contacts_.rolling_spring[k] = wall_rolling.find(
+            P.id[wall_contacts_.particle[e]], wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
+    }
 
     carry_mesh_history(mesh_history);
 
@@ -336,6 +407,15 @@ void System::carry_mesh_history(const MeshHistory& h) {
             M.xi[g * kMeshSlots + s] = h.groups.xi[old_g * kMeshSlots + s];
             M.normal[g * kMeshSlots + s] = h.groups.normal[old_g * kMeshSlots + s];
         }
+        // The laws' extra slot state, when both groups keep it (same pair, same law).
+        auto carry = [&](auto& to, std::uint32_t to_base, const auto& from, std::uint32_t from_base) {
+            if (g < to_base || (g - to_base + 1) * kMeshSlots > to.size()) return;
+            if (old_g < from_base || (old_g - from_base + 1) * kMeshSlots > from.size()) return;
+            std::copy_n(from.begin() + (old_g - from_base) * kMeshSlots, kMeshSlots,
+                        to.begin() + (g - to_base) * kMeshSlots);
+        };
+        carry(M.normal_state, M.normal_state_base, h.groups.normal_state, h.groups.normal_state_base);
+        carry(M.rolling_spring, M.rolling_base, h.groups.rolling_spring, h.groups.rolling_base);
     }
 }
 
@@ -450,8 +530,8 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     pairs_.touching.resize(total);
 
     // Linear-spring constants depend only on the pair: computed here, once.
-    const auto lin_lo = pairs_.law_begin[static_cast<int>(LawId::LinearSpring)];
-    const auto lin_hi = pairs_.law_begin[static_cast<int>(LawId::LinearSpringCdt) + 1];
+    const auto lin_lo = pairs_.law_begin[static_cast<int>(kFirstLinearLaw)];
+    const auto lin_hi = pairs_.law_begin[static_cast<int>(kLastLinearLaw) + 1];
     pairs_.linear_base = lin_lo;
     pairs_.lin.resize(lin_hi - lin_lo);
     for (std::uint32_t k = lin_lo; k < lin_hi; ++k) {
@@ -461,6 +541,10 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
         pairs_.lin[k - lin_lo] =
             linear_coefficients(table.get(P.material[a], P.material[b]), r_eff, m_eff);
     }
+    size_for_batches(pairs_.normal_state, pairs_.normal_state_base, pairs_.law_begin, kFirstNormalStateLaw,
+                     kLastNormalStateLaw);
+    size_for_batches(pairs_.rolling_spring, pairs_.rolling_base, pairs_.law_begin, kFirstRollingStateLaw,
+                     kLastRollingStateLaw);
 
 }
 
@@ -497,8 +581,8 @@ void System::build_wall_contacts() {
     W.force.assign(total, Vec3{});
     W.torque.assign(total, Vec3{});
     W.overlap.assign(total, 0.0);
-    const auto lin_lo = W.law_begin[static_cast<int>(LawId::LinearSpring)];
-    const auto lin_hi = W.law_begin[static_cast<int>(LawId::LinearSpringCdt) + 1];
+    const auto lin_lo = W.law_begin[static_cast<int>(kFirstLinearLaw)];
+    const auto lin_hi = W.law_begin[static_cast<int>(kLastLinearLaw) + 1];
     W.linear_base = lin_lo;
     W.lin.resize(lin_hi - lin_lo);
     for (std::uint32_t k = lin_lo; k < lin_hi; ++k) {
@@ -506,6 +590,8 @@ void System::build_wall_contacts() {
         W.lin[k - lin_lo] = linear_coefficients(
             table.get(P.material[p], walls[W.wall[k]].material), P.radius[p], P.mass[p]);
     }
+    size_for_batches(W.normal_state, W.normal_state_base, W.law_begin, kFirstNormalStateLaw, kLastNormalStateLaw);
+    size_for_batches(W.rolling_spring, W.rolling_base, W.law_begin, kFirstRollingStateLaw, kLastRollingStateLaw);
     ParticleRows& rows = W.rows;
     rows.row.assign(n + 1, 0);
     for (std::size_t k = 0; k < total; ++k) ++rows.row[W.particle[k] + 1];
@@ -616,8 +702,8 @@ void System::build_mesh_contacts() {
     M.slot_point.assign(slots, Vec3{});
     M.force.assign(groups, Vec3{});
     M.torque.assign(groups, Vec3{});
-    const auto lin_lo = M.law_begin[static_cast<int>(LawId::LinearSpring)];
-    const auto lin_hi = M.law_begin[static_cast<int>(LawId::LinearSpringCdt) + 1];
+    const auto lin_lo = M.law_begin[static_cast<int>(kFirstLinearLaw)];
+    const auto lin_hi = M.law_begin[static_cast<int>(kLastLinearLaw) + 1];
     M.linear_base = lin_lo;
     M.lin.resize(lin_hi - lin_lo);
     for (std::uint32_t k = lin_lo; k < lin_hi; ++k) {
@@ -625,6 +711,10 @@ void System::build_mesh_contacts() {
         M.lin[k - lin_lo] = linear_coefficients(table.get(P.material[p], walls[M.wall[k]].material),
                                                 P.radius[p], P.mass[p]);
     }
+    size_for_batches(M.normal_state, M.normal_state_base, M.law_begin, kFirstNormalStateLaw, kLastNormalStateLaw,
+                     kMeshSlots);
+    size_for_batches(M.rolling_spring, M.rolling_base, M.law_begin, kFirstRollingStateLaw, kLastRollingStateLaw,
+                     kMeshSlots);
     ParticleRows& rows = M.rows;
     rows.row.assign(n + 1, 0);
     for (std::size_t k = 0; k < groups; ++k) ++rows.row[M.particle[k] + 1];

@@ -28,15 +28,36 @@ double linear_contact_time(double m_eff, double stiffness, double restitution) {
     return std::sqrt(m_eff / stiffness) * std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
 }
 
+double hysteretic_contact_time(double m_eff, double k_load, double k_unload) {
+    return 0.5 * std::numbers::pi * (std::sqrt(m_eff / k_load) + std::sqrt(m_eff / k_unload));
+}
+
 namespace {
 double sphere_mass(double r, double density) {
     return density * (4.0 / 3.0) * std::numbers::pi * r * r * r;
 }
 
-double contact_time_of(const PairParams& p, double r_eff, double m_eff, double v) {
-    if (p.law == LawId::LinearSpring || p.law == LawId::LinearSpringCdt) {
-        const LinearCoefficients lin = linear_coefficients(p, r_eff, m_eff);
-        return linear_contact_time(m_eff, lin.stiffness, p.restitution);
+// r_j = 0 for a wall.
+double contact_time_of(const PairParams& p, double r_i, double r_j, double r_eff, double m_eff, double v) {
+    switch (p.law) {
+        case LawId::LinearSpring:
+        case LawId::LinearSpringCdt: {
+            const LinearCoefficients lin = linear_coefficients(p, r_eff, m_eff);
+            return linear_contact_time(m_eff, lin.stiffness, p.restitution);
+        }
+        case LawId::HystereticSpring:
+        case LawId::HystereticSpringCdt: {
+            // Force-active time of force-laws.md 6.9: (pi/2)(sqrt(m*/K1) + sqrt(m*/K2)).
+            const double k1 = p.hyst_k1_per_radius * r_eff;
+            return hysteretic_contact_time(m_eff, k1, p.hyst_k2_ratio * k1);
+        }
+        case LawId::RockyHysteresis:
+        case LawId::RockyHysteresisCdt: {
+            // t_cycle of force-laws.md 4 / 6.12 (UNCONFIRMED expression, section 9 point 3).
+            const double k_nl = rocky_loading_stiffness(p, r_i, r_j);
+            return hysteretic_contact_time(m_eff, k_nl, p.rocky_unload_ratio * k_nl);
+        }
+        default: break;
     }
     return hertz_contact_time(m_eff, r_eff, p.e_star, v);
 }
@@ -65,13 +86,14 @@ TimeStepEstimate estimate_time_step(const std::vector<Material>& materials,
             const Material& mb = materials[b.material];
             const double mass_b = sphere_mass(b.min_radius, mb.density);
             const PairParams& p = table.get(a.material, b.material);
-            consider(contact_time_of(p, a.min_radius * b.min_radius / (a.min_radius + b.min_radius),
+            consider(contact_time_of(p, a.min_radius, b.min_radius,
+                                     a.min_radius * b.min_radius / (a.min_radius + b.min_radius),
                                      mass_a * mass_b / (mass_a + mass_b), v),
                      ma.name + "-" + mb.name + " (" + law_name(p.law) + ")");
         }
         for (std::uint16_t w : wall_materials) {
             const PairParams& p = table.get(a.material, w);
-            consider(contact_time_of(p, a.min_radius, mass_a, v),
+            consider(contact_time_of(p, a.min_radius, 0.0, a.min_radius, mass_a, v),
                      ma.name + "-" + materials[w].name + " wall (" + law_name(p.law) + ")");
         }
     }

@@ -19,6 +19,10 @@ double hertz_contact_time(double m_eff, double r_eff, double e_star, double impa
 double hertz_peak_overlap(double m_eff, double r_eff, double e_star, double impact_speed);
 // t_c = sqrt(m*/k) sqrt(pi^2 + ln(e)^2)   (damped linear oscillator half period)
 double linear_contact_time(double m_eff, double stiffness, double restitution);
+// Loading plus unloading quarter periods of a bilinear spring,
+// (pi/2)(sqrt(m*/k_load) + sqrt(m*/k_unload)): the force-active time of the
+// hysteretic spring (force-laws.md 6.9) and Rocky's t_cycle (4, 6.12).
+double hysteretic_contact_time(double m_eff, double k_load, double k_unload);
 
 // One particle species as far as the time step cares: its material and
 // smallest radius.

@@ -67,6 +67,7 @@ struct Wall {
     // coupling::Simulation::step). reversed_at is the time that happened.
     double reverse_at_force = 0.0;
     Vec3 reverse_velocity{};
+    double reverse_after = 0.0;  // s: the force is watched from the motion's start
     double reversed_at = -1.0;
 
     // Pose set from outside (a dynamic Bullet body) instead of `motion`:

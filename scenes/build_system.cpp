@@ -362,11 +362,28 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
     std::vector<char> defined(nm * nm, 0);
     for (const InteractionDefScene& d : scene.interactions) {
         InteractionDef def;
-        def.normal = d.law == LawKind::LinearSpring ? NormalLaw::LinearSpring : NormalLaw::HertzMindlin;
+        switch (d.law) {
+            case LawKind::HertzMindlin: def.normal = NormalLaw::HertzMindlin; break;
+            case LawKind::LinearSpring: def.normal = NormalLaw::LinearSpring; break;
+            case LawKind::HystereticSpring: def.normal = NormalLaw::HystereticSpring; break;
+            case LawKind::RockyLinearHysteresis: def.normal = NormalLaw::RockyHysteresis; break;
+        }
         def.restitution = d.restitution;
         def.friction = d.friction;
         def.rolling_friction = d.rolling_friction;
+        def.rolling = d.rolling_model == RollingKind::Rvd    ? RollingLaw::Rvd
+                      : d.rolling_model == RollingKind::Epsd ? RollingLaw::Epsd
+                                                             : RollingLaw::Cdt;
+        if (d.rolling_damping) def.rolling_damping = *d.rolling_damping;
         def.characteristic_velocity = d.characteristic_velocity.value_or(estimate_impact_speed(scene));
+        def.yield_strength = d.yield_strength.value_or(0.0);
+        if (d.damping_factor) def.damping_factor = *d.damping_factor;
+        if (d.tangential_stiffness_factor) def.tangential_stiffness_factor = *d.tangential_stiffness_factor;
+        if (d.unloading_floor) def.unloading_floor = *d.unloading_floor;
+        if (d.reload_with_loading_stiffness)
+            def.reload = *d.reload_with_loading_stiffness ? RockyReload::Loading : RockyReload::Unloading;
+        if (d.tangential_stiffness_ratio) def.tangential_stiffness_ratio = *d.tangential_stiffness_ratio;
+        def.cohesion_energy_density = d.cohesion_energy_density;
         const std::uint16_t a = material_index(built.material_names, d.material_a);
         const std::uint16_t b = material_index(built.material_names, d.material_b);
         defs[a * nm + b] = def;
@@ -399,6 +416,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             if (w.motion.reverse_at_force) {
                 wall.reverse_at_force = *w.motion.reverse_at_force;
                 wall.reverse_velocity = w.motion.velocity;
+                wall.reverse_after = w.motion.start;
             }
         }
         wall.set_conveyor_velocity(w.conveyor_velocity);

@@ -61,7 +61,28 @@ void check_output_names(const Scene& scene) {
                                     "' cannot contain commas, quotes or line breaks (it is written into "
                                     "CSV outputs)"});
     };
-    for (const WallDef& w : scene.walls) check(w.name, w.where, "wall");
+    for (const WallDef& w : scene.walls) {
+        check(w.name, w.where, "wall");
+        // Mesh walls also name files (geometry/NAME_NNNNNN.vtp).
+        if (w.kind == WallKind::Mesh && w.name.find_first_of("/\\") != std::string::npos) {
+            SourceLocation at = w.where;
+            at.key_path += ".name";
+            problems.push_back({at, "mesh wall name '" + w.name +
+                                        "' cannot contain / or \\ (it names the wall's files in geometry/)"});
+        }
+    }
+    // Plot files must not collide with each other or with kinetic_energy.png.
+    std::vector<std::string> plot_files{"kinetic_energy.png"};
+    for (const PlotDef& p : scene.output.plots) {
+        if (std::find(plot_files.begin(), plot_files.end(), p.file) != plot_files.end()) {
+            SourceLocation at = p.where;
+            at.key_path += ".file";
+            problems.push_back({at, "plot file '" + p.file + "' is already written by " +
+                                        (p.file == "kinetic_energy.png" ? std::string("the kinetic energy plot")
+                                                                        : std::string("another plot"))});
+        }
+        plot_files.push_back(p.file);
+    }
     for (const MaterialDef& m : scene.materials) check(m.name, m.where, "material");
     if (!problems.empty()) throw SceneError(std::move(problems));
 }
@@ -143,6 +164,7 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
                 built.dt_auto ? "auto" : "given", s.dt / e.rayleigh, e.contact_time / s.dt);
     std::printf("dt limit       %.4g s (recommended %.4g s)\n", e.limit, e.recommended);
     std::printf("skin           %.4g m\n", s.neighbor.skin);
+    for (const std::string& note : built.mesh_notes) std::printf("mesh           %s\n", note.c_str());
 }
 
 // Also removes the temporary files a killed run (SIGKILL, power loss) may
@@ -308,8 +330,9 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             int part = 0;
             for (const Wall& w : dem.walls) {
                 if (w.kind != geometry::PrimitiveKind::Mesh) continue;
-                char file[96];
-                std::snprintf(file, sizeof file, "geometry/%.60s_%06d.vtp", w.name.c_str(), frame - 1);
+                char number[32];
+                std::snprintf(number, sizeof number, "_%06d.vtp", frame - 1);
+                const std::string file = "geometry/" + w.name + number;
                 output::write_mesh_vtp(out / file, w, dem.time);
                 geometry_pvd->add(dem.time, file, part++);
             }

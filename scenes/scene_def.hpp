@@ -31,15 +31,28 @@ struct MaterialDef {
     SourceLocation where;
 };
 
-enum class LawKind { HertzMindlin, LinearSpring };
+enum class LawKind { HertzMindlin, LinearSpring, HystereticSpring, RockyLinearHysteresis };
+enum class RollingKind { Cdt, Rvd, Epsd };
 
 struct InteractionDefScene {
     std::string material_a, material_b;
     LawKind law = LawKind::HertzMindlin;
     double restitution = 0.5;       // (0, 1]
     double friction = 0.5;          // >= 0
-    double rolling_friction = 0.0;  // >= 0 (CDT, EDEM standard)
+    double rolling_friction = 0.0;  // >= 0
+    RollingKind rolling_model = RollingKind::Cdt;  // used when rolling_friction > 0
+    std::optional<double> rolling_damping;         // epsd only: eta_r >= 0 (default 0.3)
     std::optional<double> characteristic_velocity;  // m/s > 0; linear spring only
+    // hysteretic_spring (force-laws.md 6.9)
+    std::optional<double> yield_strength;           // Pa > 0; empty = default rule (UNCONFIRMED)
+    std::optional<double> damping_factor;           // b_n in [0, 1]
+    std::optional<double> tangential_stiffness_factor;  // gamma_t > 0
+    // rocky_linear_hysteresis (6.12)
+    std::optional<double> unloading_floor;          // lambda in [0, 1)
+    std::optional<bool> reload_with_loading_stiffness;  // reload_stiffness: loading (K_nl) | unloading (K_nu)
+    std::optional<double> tangential_stiffness_ratio;   // r_K > 0
+    // Linear cohesion (6.8), hertz_mindlin only.
+    double cohesion_energy_density = 0.0;           // J/m^3 >= 0
     SourceLocation where;
 };
 

@@ -743,8 +743,10 @@ void Loader::read_interactions(const Val& v, Scene& s) {
     for (const Val& item : *items) {
         MapReader m(*this, item, "an interaction (a map with materials: [a, b], law, ...)");
         if (!m.ok()) continue;
-        m.check_keys({"materials", "law", "restitution", "friction", "rolling_friction",
-                      "characteristic_velocity"});
+        m.check_keys({"materials", "law", "restitution", "friction", "rolling_friction", "rolling_model",
+                      "rolling_damping", "characteristic_velocity", "yield_strength", "damping_factor",
+                      "tangential_stiffness_factor", "unloading_floor", "reload_stiffness",
+                      "tangential_stiffness_ratio", "cohesion_energy_density"});
         InteractionDefScene d;
         d.where = location(item.key_mark, item.path);
         if (auto mv = m.require("materials", "the two material names, e.g. [glass, steel]")) {
@@ -776,25 +778,84 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         }
         std::optional<std::string> law;
         if (auto n = m.get("law")) {
-            law = choice(*n, {"hertz_mindlin", "linear_spring"});
+            law = choice(*n, {"hertz_mindlin", "linear_spring", "hysteretic_spring", "rocky_linear_hysteresis"});
             if (law)
-                d.law = *law == "linear_spring" ? LawKind::LinearSpring : LawKind::HertzMindlin;
+                d.law = *law == "linear_spring"             ? LawKind::LinearSpring
+                        : *law == "hysteretic_spring"       ? LawKind::HystereticSpring
+                        : *law == "rocky_linear_hysteresis" ? LawKind::RockyLinearHysteresis
+                                                            : LawKind::HertzMindlin;
         }
+        // A key that belongs to other laws: an invalid law has its own
+        // diagnostic, so only a known other law (or the default) is a conflict.
+        const bool law_given = m.has("law");
+        const std::string law_text = law ? *law : std::string("hertz_mindlin, the default");
+        auto only_for = [&](const Val& n, const std::string& key, std::initializer_list<const char*> laws) {
+            if (law_given && !law) return;
+            const std::string current = law ? *law : std::string("hertz_mindlin");
+            std::string names;
+            for (const char* l : laws) {
+                if (current == l) return;
+                names += names.empty() ? std::string(l) : std::string(" or ") + l;
+            }
+            error_key(n, key + " only applies to law " + names + " (this interaction uses " + law_text + ")");
+        };
         if (auto n = m.get("restitution"))
             if (auto x = interval(*n, 0.0, false, 1.0, true)) d.restitution = *x;
         if (auto n = m.get("friction"))
             if (auto x = non_negative(*n, "")) d.friction = *x;
         if (auto n = m.get("rolling_friction"))
             if (auto x = non_negative(*n, "")) d.rolling_friction = *x;
+        std::optional<std::string> rolling;
+        if (auto n = m.get("rolling_model")) {
+            rolling = choice(*n, {"cdt", "rvd", "epsd"});
+            if (rolling) {
+                d.rolling_model = *rolling == "rvd" ? RollingKind::Rvd
+                                  : *rolling == "epsd" ? RollingKind::Epsd
+                                                       : RollingKind::Cdt;
+                if (*rolling != "cdt") only_for(*n, "rolling_model " + *rolling, {"hertz_mindlin"});
+            }
+            if (!m.has("rolling_friction"))
+                error_key(*n, "rolling_model needs rolling_friction > 0 (without it no rolling model is used)");
+        }
+        if (auto n = m.get("rolling_damping")) {
+            if (auto x = non_negative(*n, "")) d.rolling_damping = *x;
+            if (!rolling || *rolling != "epsd")
+                error_key(*n, "rolling_damping only applies to rolling_model epsd");
+        }
         if (auto n = m.get("characteristic_velocity")) {
             if (auto x = positive(*n, "m/s")) d.characteristic_velocity = *x;
-            // An invalid law has its own diagnostic; only a known non-linear law is a conflict.
-            const bool law_given = m.has("law");
-            if (!law_given || (law && *law != "linear_spring"))
-                error_key(*n,
-                          "characteristic_velocity only applies to law linear_spring "
-                          "(this interaction uses " +
-                              (law ? *law : std::string("hertz_mindlin, the default")) + ")");
+            only_for(*n, "characteristic_velocity", {"linear_spring"});
+        }
+        if (auto n = m.get("yield_strength")) {
+            if (auto x = positive(*n, "Pa")) d.yield_strength = *x;
+            only_for(*n, "yield_strength", {"hysteretic_spring"});
+        }
+        if (auto n = m.get("damping_factor")) {
+            if (auto x = interval(*n, 0.0, true, 1.0, true)) d.damping_factor = *x;
+            only_for(*n, "damping_factor", {"hysteretic_spring"});
+        }
+        if (auto n = m.get("tangential_stiffness_factor")) {
+            if (auto x = positive(*n, "")) d.tangential_stiffness_factor = *x;
+            only_for(*n, "tangential_stiffness_factor", {"hysteretic_spring"});
+        }
+        if (auto n = m.get("unloading_floor")) {
+            if (auto x = interval(*n, 0.0, true, 1.0, false)) d.unloading_floor = *x;
+            only_for(*n, "unloading_floor", {"rocky_linear_hysteresis"});
+        }
+        if (auto n = m.get("reload_stiffness")) {
+            if (auto c = choice(*n, {"unloading", "loading"})) d.reload_with_loading_stiffness = *c == "loading";
+            only_for(*n, "reload_stiffness", {"rocky_linear_hysteresis"});
+        }
+        if (auto n = m.get("tangential_stiffness_ratio")) {
+            if (auto x = positive(*n, "")) d.tangential_stiffness_ratio = *x;
+            only_for(*n, "tangential_stiffness_ratio", {"rocky_linear_hysteresis"});
+        }
+        if (auto n = m.get("cohesion_energy_density")) {
+            if (auto x = non_negative(*n, "J/m^3")) d.cohesion_energy_density = *x;
+            only_for(*n, "cohesion_energy_density", {"hertz_mindlin"});
+            if (d.cohesion_energy_density > 0.0 && rolling && *rolling != "cdt")
+                error_key(*n, "cohesion_energy_density goes with rolling_model cdt only (this interaction uses " +
+                                  *rolling + ")");
         }
         s.interactions.push_back(std::move(d));
     }

@@ -88,12 +88,16 @@ TEST(ContactHistory, SurvivesForcedRebuildAndResort) {
     }
 }
 
-std::vector<double> run_state(int threads) {
-    omp_set_num_threads(threads);
+InteractionDef drum_def() {
     InteractionDef def;
     def.restitution = 0.3;
     def.friction = 0.5;
     def.rolling_friction = 0.05;
+    return def;
+}
+
+std::vector<double> run_state(int threads, const InteractionDef& def = drum_def()) {
+    omp_set_num_threads(threads);
     System s = testing::make_system({kBeads, testing::rigid_material()}, def, 2e-6, 2e-4);
     s.gravity = {0, 0, -9.81};
     s.neighbor.sort_every = 1;
@@ -127,6 +131,23 @@ TEST(Determinism, OneAndTwoThreadsBitwiseIdentical) {
     const std::vector<double> two = run_state(2);
     ASSERT_EQ(one.size(), two.size());
     EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
+    omp_set_num_threads(omp_get_num_procs());
+}
+
+// The laws with extra per-contact state (force-laws.md section 5): the
+// hysteretic spring's residual overlap with CDT, and EPSD's rolling spring.
+TEST(Determinism, StatefulLawsOneAndTwoThreadsBitwiseIdentical) {
+    InteractionDef hysteretic = drum_def();
+    hysteretic.normal = NormalLaw::HystereticSpring;
+    hysteretic.yield_strength = 2.0e5;
+    InteractionDef epsd = drum_def();
+    epsd.rolling = RollingLaw::Epsd;
+    for (const InteractionDef& def : {hysteretic, epsd}) {
+        const std::vector<double> one = run_state(1, def);
+        const std::vector<double> two = run_state(2, def);
+        ASSERT_EQ(one.size(), two.size());
+        EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
+    }
     omp_set_num_threads(omp_get_num_procs());
 }
 

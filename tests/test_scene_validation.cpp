@@ -275,6 +275,62 @@ class SceneValidation : public ::testing::Test {
 
 // ------------------------------------------------------------ valid scenes
 
+TEST_F(SceneValidation, ContactLawLibraryKeysLoad) {
+    using grist::scene::LawKind;
+    using grist::scene::RollingKind;
+    const std::string one = "  - materials: [sand, sand]\n";
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    law: hysteretic_spring\n"
+                                      "    restitution: 0.5\n    yield_strength: 1.0e6\n    damping_factor: 0.2\n"
+                                      "    tangential_stiffness_factor: 0.8\n    rolling_friction: 0.05\n"
+                                      "    rolling_model: cdt\n"));
+        const auto& i = s.interactions.at(0);
+        EXPECT_EQ(i.law, LawKind::HystereticSpring);
+        ASSERT_TRUE(i.yield_strength && i.damping_factor && i.tangential_stiffness_factor);
+        EXPECT_DOUBLE_EQ(*i.yield_strength, 1.0e6);
+        EXPECT_DOUBLE_EQ(*i.damping_factor, 0.2);
+        EXPECT_DOUBLE_EQ(*i.tangential_stiffness_factor, 0.8);
+        EXPECT_EQ(i.rolling_model, RollingKind::Cdt);
+    }
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
+                                      "    restitution: 0.3\n    unloading_floor: 1.0e-3\n"
+                                      "    reload_stiffness: loading\n    tangential_stiffness_ratio: 0.5\n"));
+        const auto& i = s.interactions.at(0);
+        EXPECT_EQ(i.law, LawKind::RockyLinearHysteresis);
+        ASSERT_TRUE(i.unloading_floor && i.reload_with_loading_stiffness && i.tangential_stiffness_ratio);
+        EXPECT_DOUBLE_EQ(*i.unloading_floor, 1.0e-3);
+        EXPECT_TRUE(*i.reload_with_loading_stiffness);
+        EXPECT_DOUBLE_EQ(*i.tangential_stiffness_ratio, 0.5);
+        EXPECT_FALSE(i.yield_strength.has_value());
+    }
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    rolling_friction: 0.1\n"
+                                      "    rolling_model: epsd\n    rolling_damping: 0.25\n"));
+        const auto& i = s.interactions.at(0);
+        EXPECT_EQ(i.law, LawKind::HertzMindlin);
+        EXPECT_EQ(i.rolling_model, RollingKind::Epsd);
+        ASSERT_TRUE(i.rolling_damping.has_value());
+        EXPECT_DOUBLE_EQ(*i.rolling_damping, 0.25);
+    }
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    rolling_friction: 0.1\n"
+                                      "    rolling_model: rvd\n"));
+        EXPECT_EQ(s.interactions.at(0).rolling_model, RollingKind::Rvd);
+        EXPECT_DOUBLE_EQ(s.interactions.at(0).cohesion_energy_density, 0.0);
+    }
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    cohesion_energy_density: 2.5e4\n"));
+        EXPECT_DOUBLE_EQ(s.interactions.at(0).cohesion_energy_density, 2.5e4);
+        EXPECT_EQ(s.interactions.at(0).rolling_model, RollingKind::Cdt);  // the default
+    }
+}
+
 TEST_F(SceneValidation, FullSceneLoadsIntoTheStructs) {
     const Scene s = load(kFullScene);
     EXPECT_EQ(s.format_version, 1);
@@ -551,8 +607,8 @@ const BadCase kBadCases[] = {
      "expected 'auto' or a number > 0 (s), got an empty value"},
     {"FormatVersion", "grist: 1", "grist: 2", "grist", "format version 2 is not supported"},
     {"UnknownLaw", "law: linear_spring", "law: linear_sprin", "interactions[1].law",
-     "law 'linear_sprin' is not one of hertz_mindlin, linear_spring; did you mean "
-     "'linear_spring'?"},
+     "law 'linear_sprin' is not one of hertz_mindlin, linear_spring, hysteretic_spring, "
+     "rocky_linear_hysteresis; did you mean 'linear_spring'?"},
     {"UnknownWallType", "type: cylinder", "type: cylindre", "walls[0].type",
      "type 'cylindre' is not one of plane, box, cylinder, mesh; did you mean 'cylinder'?"},
     {"DuplicateYamlKey", "  sort_every: 10", "  sort_every: 10\n  sort_every: 11",
@@ -674,6 +730,66 @@ const BadCase kBadCases[] = {
      "particles[2].stream", "'stream' cannot be combined with 'file'", "    stream: {}"},
     {"NoSourceKind", "    file: packing.csv", "    velocity: [0, 0, 0]", "particles[2]",
      "needs exactly one of 'fill', 'stream' or 'file'", "  - material: glass\n    velocity"},
+    // contact-law library keys (force-laws.md 6.2, 6.8, 6.9, 6.12)
+    {"LawTypo", "law: hertz_mindlin", "law: hysteretic_sprng", "interactions[0].law",
+     "law 'hysteretic_sprng' is not one of hertz_mindlin, linear_spring, hysteretic_spring, "
+     "rocky_linear_hysteresis; did you mean 'hysteretic_spring'?"},
+    {"LawKeyTypo", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    cohesion_energy_densty: 1.0e4",
+     "interactions[0].cohesion_energy_densty", "did you mean 'cohesion_energy_density'?",
+     "    cohesion_energy_densty"},
+    {"YieldStrengthZero", "law: hertz_mindlin", "law: hysteretic_spring\n    yield_strength: 0",
+     "interactions[0].yield_strength", "yield_strength 0 must be > 0 (Pa)", "    yield_strength: 0"},
+    {"YieldStrengthWithHertz", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    yield_strength: 1.0e6",
+     "interactions[0].yield_strength",
+     "yield_strength only applies to law hysteretic_spring (this interaction uses hertz_mindlin)",
+     "    yield_strength: 1.0e6"},
+    {"DampingFactorAboveOne", "law: hertz_mindlin", "law: hysteretic_spring\n    damping_factor: 1.5",
+     "interactions[0].damping_factor", "damping_factor 1.5 is outside [0, 1]", "    damping_factor: 1.5"},
+    {"TangentialFactorNegative", "law: hertz_mindlin",
+     "law: hysteretic_spring\n    tangential_stiffness_factor: -1",
+     "interactions[0].tangential_stiffness_factor", "tangential_stiffness_factor -1 must be > 0",
+     "    tangential_stiffness_factor: -1"},
+    {"UnloadingFloorWithHysteretic", "law: hertz_mindlin", "law: hysteretic_spring\n    unloading_floor: 0.001",
+     "interactions[0].unloading_floor",
+     "unloading_floor only applies to law rocky_linear_hysteresis (this interaction uses hysteretic_spring)",
+     "    unloading_floor: 0.001"},
+    {"UnloadingFloorOne", "law: hertz_mindlin", "law: rocky_linear_hysteresis\n    unloading_floor: 1",
+     "interactions[0].unloading_floor", "unloading_floor 1 is outside [0, 1)", "    unloading_floor: 1"},
+    {"ReloadStiffnessUnknown", "law: hertz_mindlin", "law: rocky_linear_hysteresis\n    reload_stiffness: loadng",
+     "interactions[0].reload_stiffness",
+     "reload_stiffness 'loadng' is not one of unloading, loading; did you mean 'loading'?",
+     "    reload_stiffness: loadng"},
+    {"TangentialRatioWithHertz", "    rolling_friction: 0.01",
+     "    rolling_friction: 0.01\n    tangential_stiffness_ratio: 0.8", "interactions[0].tangential_stiffness_ratio",
+     "tangential_stiffness_ratio only applies to law rocky_linear_hysteresis", "    tangential_stiffness_ratio: 0.8"},
+    {"RollingModelUnknown", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    rolling_model: rdv",
+     "interactions[0].rolling_model", "rolling_model 'rdv' is not one of cdt, rvd, epsd; did you mean 'rvd'?",
+     "    rolling_model: rdv"},
+    {"RollingModelRvdWithLinearSpring", "    characteristic_velocity: 2.0",
+     "    characteristic_velocity: 2.0\n    rolling_friction: 0.1\n    rolling_model: rvd",
+     "interactions[1].rolling_model",
+     "rolling_model rvd only applies to law hertz_mindlin (this interaction uses linear_spring)",
+     "    rolling_model: rvd"},
+    {"RollingModelWithoutRollingFriction", "    characteristic_velocity: 2.0",
+     "    characteristic_velocity: 2.0\n    rolling_model: cdt", "interactions[1].rolling_model",
+     "rolling_model needs rolling_friction > 0", "    rolling_model: cdt"},
+    {"RollingDampingWithCdt", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    rolling_damping: 0.3",
+     "interactions[0].rolling_damping", "rolling_damping only applies to rolling_model epsd",
+     "    rolling_damping: 0.3"},
+    {"RollingDampingNegative", "    rolling_friction: 0.01",
+     "    rolling_friction: 0.01\n    rolling_model: epsd\n    rolling_damping: -0.3",
+     "interactions[0].rolling_damping", "rolling_damping -0.3 must be >= 0", "    rolling_damping: -0.3"},
+    {"CohesionNegative", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    cohesion_energy_density: -5",
+     "interactions[0].cohesion_energy_density", "cohesion_energy_density -5 must be >= 0 (J/m^3)",
+     "    cohesion_energy_density: -5"},
+    {"CohesionWithLinearSpring", "    characteristic_velocity: 2.0",
+     "    characteristic_velocity: 2.0\n    cohesion_energy_density: 1.0e4", "interactions[1].cohesion_energy_density",
+     "cohesion_energy_density only applies to law hertz_mindlin (this interaction uses linear_spring)",
+     "    cohesion_energy_density: 1.0e4"},
+    {"CohesionWithRvd", "    rolling_friction: 0.01",
+     "    rolling_friction: 0.01\n    rolling_model: rvd\n    cohesion_energy_density: 1.0e4",
+     "interactions[0].cohesion_energy_density", "cohesion_energy_density goes with rolling_model cdt only",
+     "    cohesion_energy_density: 1.0e4"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, SceneBadValue, ::testing::ValuesIn(kBadCases),

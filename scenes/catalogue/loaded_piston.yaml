@@ -1,7 +1,8 @@
 # Load-controlled press: the compression rig's cylinder and bed, with the
 # lid (meshes/lid_disc.stl) now a free, dynamic Bullet body: a steel disc
 # (mass from the mesh volume and the density) on a vertical slider joint,
-# pushed down by its weight plus an applied 30 N. It drops onto the bed and
+# pushed down by its weight plus an applied 30 N, lowered by a dashpot on the
+# slider (300 N s/m, which carries nothing once the lid is at rest). It settles onto the bed and
 # comes to rest where the bed carries the load: the beads' force on the lid
 # (walls.csv lid_fz) settles at m g + 30 N, plotted with the lid height to
 # piston_force.png and piston_height.png. Scale with --set
@@ -43,7 +44,7 @@ walls:
       kind: dynamic
       density: 7800
       force: [0, 0, -30]
-      joint: {type: slider, axis: [0, 0, 1]}
+      joint: {type: slider, axis: [0, 0, 1], damping: 300}   # a dashpot: lowers it gently, no force at rest
 particles:
   - name: beads
     material: beads
