@@ -59,6 +59,7 @@ inline void reset_state_unless(List& L, std::size_t normal_index, std::size_t ro
         NormalState& st = L.normal_state[normal_index];
         st.a *= keep;
         st.b *= keep;
+        st.c *= keep;
     }
     if constexpr (Law::has_rolling_state) L.rolling_spring[rolling_index] *= keep;
 }
@@ -88,7 +89,10 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
     std::uint32_t count = lo;
     for (std::uint32_t k = lo; k < hi; ++k) {
         const std::uint32_t i = C.i[k], j = C.j[k];
-        const double rsum = rad[i] + rad[j];
+        double rsum = rad[i] + rad[j];
+        // Laws acting beyond contact (JKR, Rocky adhesion) reach a gap up to their range.
+        if constexpr (Law::has_range)
+            rsum += Law::range(params[mat[i] * nmat + mat[j]], rad[i] * rad[j] / rsum);
         const bool touch = norm2(x[j] - x[i]) < rsum * rsum;
         touching[count] = k;
         count += touch;
@@ -122,6 +126,7 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = C.lin[k - C.linear_base];
         if constexpr (Law::has_rolling_state) g.rolling_inertia = epsd_inertia(mass[i], rad[i], mass[j], rad[j]);
+        if constexpr (Law::adhesive) g.mass_min = std::min(mass[i], mass[j]);
         NormalState local_state;
         Vec3 local_rolling;
         const StateRefs st =
@@ -154,7 +159,10 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
         const double r = P.radius[p];
         const geometry::FeatureDistance fd = wall.feature_distance(W.feature[k], x);
         const double overlap = r - fd.distance;
-        if (!(overlap > 0.0)) {
+        const PairParams& pp = params[P.material[p] * nmat + wall.material];
+        double reach = 0.0;  // the law's range beyond contact (R* = R_i)
+        if constexpr (Law::has_range) reach = Law::range(pp, r);
+        if (!(overlap > -reach)) {
             reset_state_unless<Law>(W, k - W.normal_state_base, k - W.rolling_base, 0.0);
             W.xi[k] = Vec3{};
             W.force[k] = W.torque[k] = Vec3{};
@@ -176,10 +184,10 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
         // Rolling resistance acts on the rotation relative to the wall.
         g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
         g.spin_j = Vec3{};
-        const PairParams& pp = params[P.material[p] * nmat + wall.material];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[k - W.linear_base];
         if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
+        if constexpr (Law::adhesive) g.mass_min = P.mass[p];
         NormalState local_state;
         Vec3 local_rolling;
         const StateRefs st =
@@ -215,9 +223,14 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
         const Vec3 c_body = wall.rotation.transpose_times(x - wall.origin);
         geometry::MeshContact found[kMeshSlots];
         const std::uint32_t cb = M.candidate_begin[grp];
+        const PairParams& pp = params[P.material[p] * nmat + wall.material];
+        // Laws acting beyond contact find the triangles within r + range (R* = R_i);
+        // the overlap r - distance is then negative at a gap.
+        double query_radius = r;
+        if constexpr (Law::has_range) query_radius = r + Law::range(pp, r);
         const int count = geometry::sphere_mesh_contacts(*wall.mesh, M.candidate.data() + cb,
                                                          static_cast<int>(M.candidate_begin[grp + 1] - cb),
-                                                         c_body, r, found, kMeshSlots);
+                                                         c_body, query_radius, found, kMeshSlots);
         const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
         // The previous step's springs, by normal.
         const int old_live = M.live[grp];
@@ -233,7 +246,6 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
             for (int s = 0; s < old_live; ++s) old_state[s] = M.normal_state[ns0 + s];
         if constexpr (Law::has_rolling_state)
             for (int s = 0; s < old_live; ++s) old_rolling[s] = M.rolling_spring[rs0 + s];
-        const PairParams& pp = params[P.material[p] * nmat + wall.material];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = M.lin[grp - M.linear_base];
         Vec3 f_sum{}, t_sum{};
@@ -269,6 +281,7 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
             g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
             g.spin_j = Vec3{};
             if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
+            if constexpr (Law::adhesive) g.mass_min = P.mass[p];
             const ContactResult res = Law::apply(pp, g, dt, lin, xi, state, rolling);
             if constexpr (Law::has_normal_state) M.normal_state[ns0 + c] = state;
             if constexpr (Law::has_rolling_state) M.rolling_spring[rs0 + c] = rolling;
@@ -308,6 +321,13 @@ using HystereticSpringLaw = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::
 using HystereticSpringCdtLaw = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::Cdt>;
 using RockyHysteresisLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None>;
 using RockyHysteresisCdtLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::Cdt>;
+using RockySlidingLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::RockySliding>;
+using RockySlidingCdtLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::Cdt, false, TangentialLaw::RockySliding>;
+using RockyAdhesionLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::Mindlin, true>;
+using RockySlidingAdhesionLaw =
+    ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::RockySliding, true>;
+using JkrLaw = ContactLaw<NormalLaw::Jkr, RollingLaw::None>;
+using JkrCdtLaw = ContactLaw<NormalLaw::Jkr, RollingLaw::Cdt>;
 
 // Runs f.template operator()<Law>() for the law's type: the one switch on
 // the law, taken once per batch or range.
@@ -325,9 +345,15 @@ decltype(auto) with_law(LawId law, F&& f) {
         case LawId::HystereticSpring: return f.template operator()<HystereticSpringLaw>();
         case LawId::HystereticSpringCdt: return f.template operator()<HystereticSpringCdtLaw>();
         case LawId::RockyHysteresis: return f.template operator()<RockyHysteresisLaw>();
-        case LawId::RockyHysteresisCdt: break;
+        case LawId::RockyHysteresisCdt: return f.template operator()<RockyHysteresisCdtLaw>();
+        case LawId::RockySliding: return f.template operator()<RockySlidingLaw>();
+        case LawId::RockySlidingCdt: return f.template operator()<RockySlidingCdtLaw>();
+        case LawId::RockyAdhesion: return f.template operator()<RockyAdhesionLaw>();
+        case LawId::RockySlidingAdhesion: return f.template operator()<RockySlidingAdhesionLaw>();
+        case LawId::Jkr: return f.template operator()<JkrLaw>();
+        case LawId::JkrCdt: break;
     }
-    return f.template operator()<RockyHysteresisCdtLaw>();
+    return f.template operator()<JkrCdtLaw>();
 }
 
 inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C, std::uint32_t lo,

@@ -8,8 +8,9 @@
 //
 // Sign convention and every formula: ../shared/docs/force-laws.md, sections 1,
 // 6.1 (Hertz-Mindlin), 6.1.4 (history), 6.1.3 (CDT rolling), 6.2.3 (RVD),
-// 6.2.4 (EPSD), 6.8 (linear cohesion), 6.9 (hysteretic spring), 6.11
-// (linear), 6.12 (Rocky linear hysteresis).
+// 6.2.4 (EPSD), 6.7 (JKR), 6.8 (linear cohesion), 6.9 (hysteretic spring),
+// 6.11 (linear), 6.12 (Rocky linear hysteresis), 6.13 (Rocky adhesion),
+// 6.14 (Rocky elastic-frictional tangential law).
 #pragma once
 
 #include <algorithm>
@@ -35,16 +36,21 @@ struct ContactGeometry {
     Vec3 spin_i;           // angular velocity used by the CDT torque on i
     Vec3 spin_j;           // ... on j
     double rolling_inertia = 0.0;  // I_r of EPSD (force-laws.md 6.2.4); set only for EPSD laws
+    double mass_min = 0.0;         // min(m_i, m_j) (wall: m_i); set only for Rocky adhesion (6.13)
 };
 
 // Per-contact state beyond the tangential spring, kept only by the laws that
 // need it (force-laws.md section 5), zero at contact creation and reset when
 // the contact ends (section 5 rule 3; 6.9: "once separated the contact is
 // deleted"). Walton-Braun (6.9): a = residual overlap delta0. Rocky (6.12):
-// a = previous normal force F_n_prev, b = previous overlap s_prev.
+// a = previous normal force F_n_prev, b = previous overlap s_prev; Rocky
+// tangential (6.14): c = the sliding flag (1 sliding, 0 sticking; false at
+// contact creation). The previous tangential force F_tau_prev of 6.14 is
+// -K_tau xi with the constant K_tau, so it lives in xi.
 struct NormalState {
     double a = 0.0;
     double b = 0.0;
+    double c = 0.0;
     bool operator==(const NormalState&) const = default;
 };
 
@@ -82,6 +88,7 @@ struct NormalStiffness {
     double normal_damping;     // c_n
     double tangent_stiffness;  // S_t or k_t
     double tangent_damping;    // c_t
+    double repulsive_force = 0.0;  // JKR only: 4 E* a^3 / (3 R*), the friction and rolling reference (6.7)
 };
 
 template <NormalLaw N>
@@ -173,7 +180,8 @@ inline double rocky_loading_stiffness(const PairParams& p, double radius_i, doub
 // (parameter, default 0 so e = epsilon) and K_load = K_nu (default, RockyReload)
 // or K_nl. No viscous damping. Tangential: the shared spring of 6.1.4 with
 // K_tau = r_K K_nl (6.14, r_K default 1.0 UNCONFIRMED, section 9 point 4), no
-// dashpot; 6.14's static/dynamic state machine is not built.
+// dashpot. With TangentialLaw::RockySliding the spring follows 6.14's
+// static/dynamic state machine (ContactLaw::apply).
 template <>
 struct NormalSlot<NormalLaw::RockyHysteresis> {
     static inline NormalStiffness eval(const PairParams& p, const ContactGeometry& g,
@@ -191,6 +199,69 @@ struct NormalSlot<NormalLaw::RockyHysteresis> {
     }
 };
 
+// JKR (EDEM form), force-laws.md 6.7, through the contact radius a:
+//   F_JKR = -4 sqrt(pi gamma E*) a^(3/2) + (4 E* / (3 R*)) a^3
+//   delta = a^2/R* - sqrt(4 pi gamma a / E*)
+// The same curve on approach and separation; the force acts for
+// delta > delta_c (a gap down to |delta_c|):
+//   a_c = [(9 pi gamma R*^2 / (2 E*)) (3/4 - 1/sqrt(2))]^(1/3),
+//   delta_c = a_c^2/R* - sqrt(4 pi gamma a_c / E*).
+// a(delta): Newton from the right on f(a) = a^2/R* - 2 sqrt(pi gamma a/E*) - delta
+// (convex, increasing for a > a_d), started at 2 max(sqrt(R* max(delta, 0)), a_z),
+// a_z^3 = 4 pi gamma R*^2/E*: monotone convergence to the stable branch.
+inline double jkr_contact_radius(double gamma, double e_star, double r_eff, double delta) {
+    const double hertz = std::sqrt(r_eff * std::max(delta, 0.0));
+    if (!(gamma > 0.0)) return hertz;  // gamma = 0 recovers Hertz
+    const double pge = std::numbers::pi * gamma / e_star;
+    const double a_z = std::cbrt(4.0 * pge * r_eff * r_eff);
+    double a = 2.0 * std::max(hertz, a_z);
+    for (int it = 0; it < 100; ++it) {
+        const double root = std::sqrt(pge * a);  // sqrt(pi gamma a / E*)
+        const double f = a * a / r_eff - 2.0 * root - delta;
+        const double df = 2.0 * a / r_eff - root / a;
+        const double step = f / df;
+        a -= step;
+        if (!(step > 1e-15 * a)) break;  // from the right the steps are positive and shrink
+    }
+    return a;
+}
+inline double jkr_force(double gamma, double e_star, double r_eff, double a) {
+    return -4.0 * std::sqrt(std::numbers::pi * gamma * e_star) * a * std::sqrt(a) +
+           (4.0 * e_star / (3.0 * r_eff)) * a * a * a;
+}
+inline double jkr_cutoff_radius(double gamma, double e_star, double r_eff) {
+    return std::cbrt((9.0 * std::numbers::pi * gamma * r_eff * r_eff / (2.0 * e_star)) *
+                     (0.75 - 1.0 / std::numbers::sqrt2));
+}
+// delta_c (<= 0): the overlap below which the JKR force is zero.
+inline double jkr_cutoff_overlap(double gamma, double e_star, double r_eff) {
+    const double a_c = jkr_cutoff_radius(gamma, e_star, r_eff);
+    return a_c * a_c / r_eff - 2.0 * std::sqrt(std::numbers::pi * gamma * a_c / e_star);
+}
+
+// Normal damping and the tangential spring as in 6.1 with delta_+ = max(delta, 0)
+// (6.7: "S_n is undefined for delta < 0"); the tangential stiffness
+// S_t = 8 G* sqrt(R* delta_+) (6.7: "tangential elastic force as in 6.1").
+template <>
+struct NormalSlot<NormalLaw::Jkr> {
+    static inline NormalStiffness eval(const PairParams& p, const ContactGeometry& g,
+                                       const LinearCoefficients&, NormalState&) {
+        const double a = jkr_contact_radius(p.surface_energy, p.e_star, g.r_eff, g.overlap);
+        const double a_h = std::sqrt(g.r_eff * std::max(g.overlap, 0.0));
+        const double c_n = p.hm_damping * std::sqrt(2.0 * p.e_star * a_h * g.m_eff);
+        NormalStiffness s{jkr_force(p.surface_energy, p.e_star, g.r_eff, a), c_n, 8.0 * p.g_star * a_h,
+                          c_n * p.hm_stiffness_ratio_sqrt};
+        s.repulsive_force = (4.0 * p.e_star / (3.0 * g.r_eff)) * a * a * a;
+        return s;
+    }
+};
+
+// Rocky adhesion (6.13): the Coulomb limit uses the repulsive elastic part
+// only. UNCONFIRMED (section 9 point 4: S2 does not say whether the total
+// or the repulsive force sets the limit); false = the total normal force
+// (elastic + adhesive, clipped at zero).
+inline constexpr bool kRockyAdhesionLimitRepulsive = true;  // UNCONFIRMED (force-laws.md 9.4)
+
 // Rotates a stored tangent-plane vector onto the plane of normal n, keeping
 // its length (force-laws.md 6.1.4 step 1), for the rolling spring of EPSD
 // (6.2.4: "rotate M_k into the tangent plane every step like xi").
@@ -203,14 +274,29 @@ inline void rotate_onto_plane(Vec3& v, const Vec3& n) {
     if (new2 > 0.0) v *= std::sqrt(old2 / new2);
 }
 
-template <NormalLaw N, RollingLaw R, bool Cohesive = false>
+template <NormalLaw N, RollingLaw R, bool Cohesive = false, TangentialLaw T = TangentialLaw::Mindlin,
+          bool Adhesive = false>
 struct ContactLaw {
     static constexpr NormalLaw normal_law = N;
     static constexpr RollingLaw rolling_law = R;
+    static constexpr TangentialLaw tangential_law = T;
     static constexpr bool cohesive = Cohesive;
+    static constexpr bool adhesive = Adhesive;  // Rocky adhesion (6.13), with the Rocky normal law only
+    static_assert(!Adhesive || N == NormalLaw::RockyHysteresis);
+    static_assert(T == TangentialLaw::Mindlin || N == NormalLaw::RockyHysteresis);
     static constexpr bool has_normal_state =
         N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis;
     static constexpr bool has_rolling_state = R == RollingLaw::Epsd;
+    // Laws that act beyond contact (a gap up to range()): JKR down to
+    // delta_c (6.7), Rocky adhesion within delta_adh (6.13). The kernels test
+    // `distance < R_i + R_j + range` for these batches only, and the
+    // neighbour lists add the largest range to the skin (System::rebuild).
+    static constexpr bool has_range = N == NormalLaw::Jkr || Adhesive;
+    static inline double range([[maybe_unused]] const PairParams& p, [[maybe_unused]] double r_eff) {
+        if constexpr (N == NormalLaw::Jkr) return -jkr_cutoff_overlap(p.surface_energy, p.e_star, r_eff);
+        else if constexpr (Adhesive) return p.adhesion_distance;
+        else return 0.0;
+    }
 
     // Updates the tangential displacement `xi` (stored from i's side), the
     // law's normal state and the EPSD rolling spring `rolling_spring` (both
@@ -219,7 +305,19 @@ struct ContactLaw {
                                       const LinearCoefficients& lin, Vec3& xi, NormalState& state,
                                       Vec3& rolling_spring) {
         const Vec3& n = g.normal;
-        const NormalStiffness s = NormalSlot<N>::eval(p, g, lin, state);
+        NormalStiffness s;
+        if constexpr (Adhesive) {
+            // Rocky adhesion acts at a gap (s_n > -delta_adh): there the
+            // elastic-plastic force is zero and its state starts afresh.
+            if (g.overlap > 0.0) {
+                s = NormalSlot<N>::eval(p, g, lin, state);
+            } else {
+                state.a = state.b = 0.0;
+                s = {0.0, 0.0, p.rocky_tangential_ratio * rocky_loading_stiffness(p, g.radius_i, g.radius_j), 0.0};
+            }
+        } else {
+            s = NormalSlot<N>::eval(p, g, lin, state);
+        }
         const double overlap_rate = dot(g.contact_velocity, n);
         const double f_n = s.elastic_force + s.normal_damping * overlap_rate;
         const Vec3 v_t = g.contact_velocity - overlap_rate * n;
@@ -239,11 +337,48 @@ struct ContactLaw {
             }
         }
         // steps 2-4: advance, trial force, Coulomb limit on spring + damping.
-        // With cohesion the limit uses the non-cohesive normal force (6.8, section 7).
-        xi += dt * v_t;
-        const double f_limit = p.friction * (f_n > 0.0 ? f_n : 0.0);
+        // With cohesion the limit uses the non-cohesive normal force (6.8,
+        // section 7); JKR the repulsive part 4 E* a^3/(3 R*) (6.7).
+        if constexpr (N == NormalLaw::Jkr) {
+            // No tangential spring at a gap (S_t = 0 there, 6.7 with delta_+).
+            if (!(g.overlap > 0.0)) xi = Vec3{};
+            else xi += dt * v_t;
+        } else {
+            xi += dt * v_t;
+        }
+        // Rocky adhesion (6.13): F_a = -(f_a g min(m_i, m_j) + k_a K_nl (s_n + delta_adh));
+        // constant model: k_a = 0, linear model: f_a = 0 (pair constants).
+        [[maybe_unused]] double f_adhesion = 0.0;
+        if constexpr (Adhesive)
+            f_adhesion = -(p.adhesion_force_per_mass * g.mass_min +
+                           p.adhesion_linear * rocky_loading_stiffness(p, g.radius_i, g.radius_j) *
+                               (g.overlap + p.adhesion_distance));
+        double f_ref = f_n;
+        if constexpr (N == NormalLaw::Jkr) f_ref = s.repulsive_force;
+        if constexpr (Adhesive && !kRockyAdhesionLimitRepulsive) f_ref = f_n + f_adhesion;
+        const double f_limit = p.friction * (f_ref > 0.0 ? f_ref : 0.0);
         Vec3 f_t;
-        if constexpr (N == NormalLaw::HystereticSpring && !kHystereticLimitIncludesDamping) {
+        if constexpr (T == TangentialLaw::RockySliding) {
+            // Rocky elastic-frictional law, force-laws.md 6.14: trial F* = P(F_prev) - K_tau ds
+            // (= -K_tau xi after the rotation and advance above, K_tau = r_K K_nl constant);
+            //   sticking: |F*| <= mu_s F_n -> F = F*, else sliding, F = mu_d F_n unit(F*);
+            //   sliding:  |F*| <  mu_d F_n -> sticking, F = F*, else F = mu_d F_n unit(F*).
+            // F_n = the normal force of the limit above (no dashpot in Rocky's law).
+            // P(): the shared rotation of step 1 above, which keeps the length
+            // (section 7 "History rotation"), not a bare projection; the two
+            // differ by O(turn^2) per step. The stored spring is made
+            // consistent with the capped force.
+            f_t = -s.tangent_stiffness * xi;
+            const double f_dyn = p.dynamic_friction * (f_ref > 0.0 ? f_ref : 0.0);
+            double& sliding = state.c;
+            const double ft2 = norm2(f_t);
+            const bool cap = sliding == 0.0 ? ft2 > f_limit * f_limit : !(ft2 < f_dyn * f_dyn);
+            sliding = cap ? 1.0 : 0.0;
+            if (cap) {
+                f_t *= ft2 > 0.0 ? f_dyn / std::sqrt(ft2) : 0.0;
+                xi = (-1.0 / s.tangent_stiffness) * f_t;
+            }
+        } else if constexpr (N == NormalLaw::HystereticSpring && !kHystereticLimitIncludesDamping) {
             // The other reading of 6.9: F_t = min(k_t xi, mu F_n) - c_t v_t.
             Vec3 f_s = -s.tangent_stiffness * xi;
             const double fs2 = norm2(f_s);
@@ -267,6 +402,7 @@ struct ContactLaw {
         double f_total = f_n;
         if constexpr (Cohesive)
             f_total = f_n - p.cohesion_energy_density * std::numbers::pi * g.r_eff * g.overlap;
+        if constexpr (Adhesive) f_total = f_n + f_adhesion;
 
         ContactResult r;
         r.force_i = f_t - f_total * n;
@@ -278,8 +414,11 @@ struct ContactLaw {
         // (section 7, "F_n used by rolling friction"), except EPSD's limit (6.2.4).
         if constexpr (R == RollingLaw::Cdt) {
             // CDT, EDEM standard (force-laws.md 6.1.3, 6.2.1): tau = -mu_r F_n R unit(omega),
-            // with the elastic normal force clipped at zero (section 7).
-            const double f_roll = p.rolling_friction * (s.elastic_force > 0.0 ? s.elastic_force : 0.0);
+            // with the elastic normal force clipped at zero (section 7); JKR:
+            // its repulsive part, as its friction limit (6.7, section 7).
+            double f_el = s.elastic_force;
+            if constexpr (N == NormalLaw::Jkr) f_el = s.repulsive_force;
+            const double f_roll = p.rolling_friction * (f_el > 0.0 ? f_el : 0.0);
             r.torque_i -= (f_roll * g.radius_i) * unit_above(g.spin_i);
             r.torque_j -= (f_roll * g.radius_j) * unit_above(g.spin_j);
         } else if constexpr (R == RollingLaw::Rvd) {

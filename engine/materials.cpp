@@ -23,15 +23,25 @@ const char* law_name(LawId law) {
         case LawId::HystereticSpringCdt: return "hysteretic_spring+cdt";
         case LawId::RockyHysteresis: return "rocky_linear_hysteresis";
         case LawId::RockyHysteresisCdt: return "rocky_linear_hysteresis+cdt";
+        case LawId::RockySliding: return "rocky_linear_hysteresis+rocky_tangential";
+        case LawId::RockySlidingCdt: return "rocky_linear_hysteresis+rocky_tangential+cdt";
+        case LawId::RockyAdhesion: return "rocky_linear_hysteresis+adhesion";
+        case LawId::RockySlidingAdhesion: return "rocky_linear_hysteresis+rocky_tangential+adhesion";
+        case LawId::Jkr: return "jkr";
+        case LawId::JkrCdt: return "jkr+cdt";
     }
     return "?";
 }
 
-LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion) {
+LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw tangential, bool adhesion) {
     const bool none = rolling == RollingLaw::None, cdt = rolling == RollingLaw::Cdt;
     auto refuse = [&](const char* what) -> LawId {
         throw std::invalid_argument(std::string("contact law not available: ") + what);
     };
+    if (tangential == TangentialLaw::RockySliding && normal != NormalLaw::RockyHysteresis)
+        return refuse("the rocky tangential model goes with rocky_linear_hysteresis only");
+    if (adhesion && normal != NormalLaw::RockyHysteresis)
+        return refuse("rocky adhesion goes with rocky_linear_hysteresis only");
     switch (normal) {
         case NormalLaw::HertzMindlin:
             if (cohesion) {
@@ -58,9 +68,23 @@ LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion) {
             return refuse("hysteretic_spring goes with rolling model cdt only");
         case NormalLaw::RockyHysteresis:
             if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
+            if (adhesion) {
+                if (!none) return refuse("rocky adhesion goes with no rolling model");
+                return tangential == TangentialLaw::RockySliding ? LawId::RockySlidingAdhesion : LawId::RockyAdhesion;
+            }
+            if (tangential == TangentialLaw::RockySliding) {
+                if (none) return LawId::RockySliding;
+                if (cdt) return LawId::RockySlidingCdt;
+                return refuse("rocky_linear_hysteresis goes with rolling model cdt only");
+            }
             if (none) return LawId::RockyHysteresis;
             if (cdt) return LawId::RockyHysteresisCdt;
             return refuse("rocky_linear_hysteresis goes with rolling model cdt only");
+        case NormalLaw::Jkr:
+            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
+            if (none) return LawId::Jkr;
+            if (cdt) return LawId::JkrCdt;
+            return refuse("jkr goes with rolling model cdt only");
     }
     return refuse("unknown normal law");
 }
@@ -102,7 +126,7 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             const InteractionDef& d = defs[a * count_ + b];
             PairParams& p = params_[a * count_ + b];
             p.law = law_id(d.normal, d.rolling_friction > 0.0 ? d.rolling : RollingLaw::None,
-                           d.cohesion_energy_density > 0.0);
+                           d.cohesion_energy_density > 0.0, d.tangential, d.adhesion != RockyAdhesion::None);
             p.e_star = equivalent_youngs_modulus(materials[a], materials[b]);
             p.g_star = equivalent_shear_modulus(materials[a], materials[b]);
             p.beta = restitution_beta(d.restitution);
@@ -134,6 +158,21 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             p.rvd_sign = d.rvd_form == RvdForm::Relative ? 1.0 : -1.0;
             p.rolling_damping = d.rolling_damping;
             p.cohesion_energy_density = d.cohesion_energy_density;
+            // Rocky tangential (6.14): mu_d <= mu_s; unset = mu_s.
+            p.dynamic_friction = d.dynamic_friction < 0.0 ? d.friction : d.dynamic_friction;
+            if (p.dynamic_friction > p.friction)
+                throw std::invalid_argument("rocky tangential model: dynamic_friction must not exceed friction (mu_s)");
+            // Rocky adhesion (6.13).
+            if (d.adhesion != RockyAdhesion::None) {
+                if (!(d.adhesion_distance > 0.0))
+                    throw std::invalid_argument("rocky adhesion: adhesion_distance must be > 0");
+                p.adhesion_distance = d.adhesion_distance;
+                if (d.adhesion == RockyAdhesion::Constant)
+                    p.adhesion_force_per_mass = d.adhesion_force_fraction * d.adhesion_gravity;
+                else
+                    p.adhesion_linear = d.adhesion_stiffness_ratio;
+            }
+            p.surface_energy = d.surface_energy;
         }
 }
 

@@ -24,6 +24,14 @@ enum class NormalLaw : std::uint8_t {
     LinearSpring,    // 6.11
     HystereticSpring,  // EDEM Walton-Braun, 6.9
     RockyHysteresis,   // Rocky linear hysteresis, 6.12
+    Jkr,               // Hertz-Mindlin with JKR cohesion (EDEM), 6.7
+};
+// The tangential slot: the shared Coulomb-limited spring of 6.1.4 (one
+// friction coefficient) or Rocky's elastic-frictional law with static and
+// dynamic friction and a per-contact sliding flag (6.14).
+enum class TangentialLaw : std::uint8_t {
+    Mindlin,       // 6.1.4 (each normal law sets the stiffness)
+    RockySliding,  // 6.14 static/dynamic state machine
 };
 enum class RollingLaw : std::uint8_t {
     None,
@@ -50,18 +58,25 @@ enum class LawId : std::uint8_t {
     HystereticSpringCdt,
     RockyHysteresis,
     RockyHysteresisCdt,
+    RockySliding,              // Rocky hysteresis + Rocky tangential (6.14)
+    RockySlidingCdt,
+    RockyAdhesion,             // Rocky hysteresis + Rocky adhesion (6.13), interaction range delta_adh
+    RockySlidingAdhesion,      // ... + Rocky tangential; last of the normal-state run
+    Jkr,                       // Hertz-Mindlin + JKR (6.7), interaction range -delta_c
+    JkrCdt,
 };
-inline constexpr int kLawCount = 12;
+inline constexpr int kLawCount = 18;
 inline constexpr LawId kFirstLinearLaw = LawId::LinearSpring;
 inline constexpr LawId kLastLinearLaw = LawId::LinearSpringCdt;
 inline constexpr LawId kFirstNormalStateLaw = LawId::HystereticSpring;
-inline constexpr LawId kLastNormalStateLaw = LawId::RockyHysteresisCdt;
+inline constexpr LawId kLastNormalStateLaw = LawId::RockySlidingAdhesion;
 inline constexpr LawId kFirstRollingStateLaw = LawId::HertzMindlinEpsd;
 inline constexpr LawId kLastRollingStateLaw = LawId::HertzMindlinEpsd;
 const char* law_name(LawId law);
 // The instantiated law for a combination; throws std::invalid_argument for
 // one that is not in LawId (e.g. linear spring with RVD rolling).
-LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion = false);
+LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion = false,
+             TangentialLaw tangential = TangentialLaw::Mindlin, bool adhesion = false);
 
 // Default yield strength of the hysteretic spring when the scene gives none
 // (force-laws.md 6.9, section 9 point 1). UNCONFIRMED: the source shows only
@@ -82,6 +97,13 @@ enum class RvdForm : std::uint8_t {
 // the Rocky linear hysteresis (force-laws.md 6.12, section 9 point 2).
 // UNCONFIRMED; K_nu reproduces Walton-Braun reloading.
 enum class RockyReload : std::uint8_t { Unloading /* K_nu, default */, Loading /* K_nl */ };
+
+// Rocky adhesion model (force-laws.md 6.13).
+enum class RockyAdhesion : std::uint8_t {
+    None,
+    Constant,  // F_a = -f_a g min(m_i, m_j)
+    Linear,    // F_a = -k_a K_nl (s_n + delta_adh)
+};
 
 // What a scene says about one pair of materials.
 struct InteractionDef {
@@ -105,6 +127,18 @@ struct InteractionDef {
     double rolling_damping = 0.3;    // EPSD eta_r (section 9 point 12: 0.3 UNCONFIRMED)
     // Linear cohesion (6.8): J/m^3; > 0 selects a cohesive Hertz-Mindlin law.
     double cohesion_energy_density = 0.0;
+    // Rocky elastic-frictional tangential law (6.14), rocky_linear_hysteresis only:
+    // `friction` is mu_s, `dynamic_friction` mu_d (<= mu_s; < 0 = equal to mu_s).
+    TangentialLaw tangential = TangentialLaw::Mindlin;
+    double dynamic_friction = -1.0;
+    // Rocky adhesion (6.13), rocky_linear_hysteresis only.
+    RockyAdhesion adhesion = RockyAdhesion::None;
+    double adhesion_distance = 0.0;        // delta_adh, m (> 0 with adhesion)
+    double adhesion_force_fraction = 0.0;  // f_a (constant model)
+    double adhesion_stiffness_ratio = 0.0; // k_a (linear model)
+    double adhesion_gravity = 9.81;        // g of the constant model, m/s^2 (the scene's |gravity|)
+    // JKR (6.7): surface energy gamma, J/m^2 (EDEM's form: work of adhesion 2 gamma).
+    double surface_energy = 0.0;
 };
 
 // Mixed, ready-to-use constants of one ordered material pair (a, b): the
@@ -138,6 +172,16 @@ struct PairParams {
     double rolling_damping = 0.0;      // EPSD eta_r
     // Linear cohesion (6.8): F_coh = cohesion_energy_density pi R* delta (V2 area).
     double cohesion_energy_density = 0.0;
+    // Rocky tangential (6.14): friction = mu_s, dynamic_friction = mu_d.
+    double dynamic_friction = 0.0;
+    // Rocky adhesion (6.13): F_a = -(adhesion_force + adhesion_linear K_nl (s + adhesion_distance)),
+    // adhesion_force = f_a g (times min(m_i, m_j) in the kernel); one model's
+    // constant is zero, so the kernel has no branch on the model.
+    double adhesion_distance = 0.0;
+    double adhesion_force_per_mass = 0.0;  // f_a g, m/s^2
+    double adhesion_linear = 0.0;          // k_a
+    // JKR (6.7).
+    double surface_energy = 0.0;
 };
 
 // beta of force-laws.md section 2.

@@ -38,7 +38,7 @@ std::pair<std::uint32_t, std::uint32_t> law_span(const LawRanges& r, LawId first
     return {r[static_cast<int>(first)], r[static_cast<int>(last) + 1]};
 }
 
-bool is_zero(const NormalState& s) { return s.a == 0.0 && s.b == 0.0; }
+bool is_zero(const NormalState& s) { return s.a == 0.0 && s.b == 0.0 && s.c == 0.0; }
 bool is_zero(const Vec3& v) { return v.x == 0.0 && v.y == 0.0 && v.z == 0.0; }
 
 // Sizes a law-only history array for its batches [lo, hi) of a list.
@@ -289,7 +289,22 @@ void System::rebuild(bool resort) {
         r_max = std::max(r_max, P.radius[p]);
     }
     if (n == 0) lo = hi = Vec3{};
-    double cell = std::max(2.0 * r_max + neighbor.skin, 1e-12);
+    // Laws acting beyond contact (JKR down to delta_c, Rocky adhesion within
+    // delta_adh) need their pairs listed while the gap is below skin + range:
+    // the largest range of any material pair, at R* = r_max (a bound: the
+    // JKR range grows with R*, walls have R* = R_i). 0 without such laws, so
+    // every other scene builds the same lists as before.
+    range_margin_ = 0.0;
+    for (std::size_t a = 0; a < table.material_count(); ++a)
+        for (std::size_t b = 0; b < table.material_count(); ++b) {
+            const PairParams& pp = table.get(static_cast<std::uint16_t>(a), static_cast<std::uint16_t>(b));
+            const double range = with_law(pp.law, [&]<class Law>() -> double {
+                if constexpr (Law::has_range) return Law::range(pp, r_max);
+                else return 0.0;
+            });
+            range_margin_ = std::max(range_margin_, range);
+        }
+    double cell = std::max(2.0 * r_max + neighbor.skin + range_margin_, 1e-12);
     std::array<int, 3> dims{};
     const double cell_limit = 2.0 * static_cast<double>(n) + 64.0;
     for (;;) {
@@ -439,7 +454,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
                          const std::array<int, 3>& dims, const Vec3& grid_lo, double cell_size) {
     const ParticleStore& P = particles;
     const std::size_t n = P.size();
-    const double skin = neighbor.skin;
+    const double skin = neighbor.skin + range_margin_;  // (+ 0 without range laws)
     // Count, then fill, each particle's partners with a larger stable id, in
     // cell traversal order: the list does not depend on the thread count.
     std::vector<std::uint32_t> count(n + 1, 0);
@@ -560,7 +575,7 @@ void System::build_wall_contacts() {
             const Wall& w = walls[wi];
             for (int fi = 0; fi < w.feature_count(); ++fi) {
                 const double gap = w.feature_distance(fi, P.position[p]).distance - P.radius[p];
-                if (gap < neighbor.skin) {
+                if (gap < neighbor.skin + range_margin_) {
                     particle.push_back(static_cast<std::uint32_t>(p));
                     wall.push_back(static_cast<std::uint16_t>(wi));
                     feature.push_back(static_cast<std::uint8_t>(fi));
@@ -606,7 +621,7 @@ void System::build_mesh_contacts() {
     const std::size_t n = P.size();
     MeshContacts& M = mesh_contacts_;
     M = MeshContacts{};
-    const double skin = neighbor.skin;
+    const double skin = neighbor.skin + range_margin_;
     std::vector<std::uint32_t> group_count(n + 1, 0);
     std::vector<std::uint32_t> candidate_count(n + 1, 0);
     // Triangles of wall w within r + skin of particle p, ascending, into out.
@@ -831,7 +846,9 @@ void System::accumulate_wall_loads(double load_dt) {
         Vec3* part = wall_load_chunks_.data() + 2 * nw * c;
         const std::size_t end = std::min(W.size(), (c + 1) * kChunk);
         for (std::size_t k = c * kChunk; k < end; ++k) {
-            if (W.overlap[k] <= 0.0) continue;
+            // Not in contact: exactly 0 (a law acting beyond contact has a
+            // negative overlap at a gap and still loads the wall).
+            if (W.overlap[k] == 0.0) continue;
             const std::size_t wi = W.wall[k];
             const Vec3& x = particles.position[W.particle[k]];
             part[2 * wi] -= W.force[k];

@@ -140,6 +140,7 @@ private:
     std::uint64_t mesh_rebuilds_ = 0;
     double mesh_reference_displacement_ = 0.0;  // particle displacement at the last mesh-only rebuild
     std::uint64_t removed_ = 0;
+    double range_margin_ = 0.0;  // largest interaction range beyond contact (JKR, Rocky adhesion), m
     ParticleId next_id_ = 0;
     double max_overlap_ratio_ = 0.0;
     double current_overlap_ratio_ = 0.0;

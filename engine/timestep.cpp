@@ -52,7 +52,11 @@ double contact_time_of(const PairParams& p, double r_i, double r_j, double r_eff
             return hysteretic_contact_time(m_eff, k1, p.hyst_k2_ratio * k1);
         }
         case LawId::RockyHysteresis:
-        case LawId::RockyHysteresisCdt: {
+        case LawId::RockyHysteresisCdt:
+        case LawId::RockySliding:
+        case LawId::RockySlidingCdt:
+        case LawId::RockyAdhesion:
+        case LawId::RockySlidingAdhesion: {
             // t_cycle of force-laws.md 4 / 6.12 (UNCONFIRMED expression, section 9 point 3).
             const double k_nl = rocky_loading_stiffness(p, r_i, r_j);
             return hysteretic_contact_time(m_eff, k_nl, p.rocky_unload_ratio * k_nl);

@@ -367,6 +367,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             case LawKind::LinearSpring: def.normal = NormalLaw::LinearSpring; break;
             case LawKind::HystereticSpring: def.normal = NormalLaw::HystereticSpring; break;
             case LawKind::RockyLinearHysteresis: def.normal = NormalLaw::RockyHysteresis; break;
+            case LawKind::Jkr: def.normal = NormalLaw::Jkr; break;
         }
         def.restitution = d.restitution;
         def.friction = d.friction;
@@ -384,6 +385,16 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             def.reload = *d.reload_with_loading_stiffness ? RockyReload::Loading : RockyReload::Unloading;
         if (d.tangential_stiffness_ratio) def.tangential_stiffness_ratio = *d.tangential_stiffness_ratio;
         def.cohesion_energy_density = d.cohesion_energy_density;
+        def.tangential = d.rocky_tangential ? TangentialLaw::RockySliding : TangentialLaw::Mindlin;
+        if (d.dynamic_friction) def.dynamic_friction = *d.dynamic_friction;
+        def.adhesion = d.adhesion == AdhesionKind::Constant ? RockyAdhesion::Constant
+                       : d.adhesion == AdhesionKind::Linear ? RockyAdhesion::Linear
+                                                            : RockyAdhesion::None;
+        def.adhesion_distance = d.adhesion_distance;
+        def.adhesion_force_fraction = d.adhesion_force_fraction;
+        def.adhesion_stiffness_ratio = d.adhesion_stiffness_ratio;
+        def.adhesion_gravity = norm(scene.gravity);  // 6.13: f_a = 1 is the particle's weight
+        def.surface_energy = d.surface_energy;
         const std::uint16_t a = material_index(built.material_names, d.material_a);
         const std::uint16_t b = material_index(built.material_names, d.material_b);
         defs[a * nm + b] = def;

@@ -31,7 +31,8 @@ struct MaterialDef {
     SourceLocation where;
 };
 
-enum class LawKind { HertzMindlin, LinearSpring, HystereticSpring, RockyLinearHysteresis };
+enum class LawKind { HertzMindlin, LinearSpring, HystereticSpring, RockyLinearHysteresis, Jkr };
+enum class AdhesionKind { None, Constant, Linear };
 enum class RollingKind { Cdt, Rvd, Epsd };
 
 struct InteractionDefScene {
@@ -53,6 +54,16 @@ struct InteractionDefScene {
     std::optional<double> tangential_stiffness_ratio;   // r_K > 0
     // Linear cohesion (6.8), hertz_mindlin only.
     double cohesion_energy_density = 0.0;           // J/m^3 >= 0
+    // Rocky elastic-frictional tangential law (6.14), rocky_linear_hysteresis only.
+    bool rocky_tangential = false;                  // tangential_model: rocky
+    std::optional<double> dynamic_friction;         // mu_d in [0, friction]; default = friction
+    // Rocky adhesion (6.13), rocky_linear_hysteresis only.
+    AdhesionKind adhesion = AdhesionKind::None;
+    double adhesion_distance = 0.0;                 // delta_adh, m > 0
+    double adhesion_force_fraction = 0.0;           // f_a >= 0 (constant)
+    double adhesion_stiffness_ratio = 0.0;          // k_a in [0, 1] (linear)
+    // JKR (6.7).
+    double surface_energy = 0.0;                    // gamma, J/m^2 >= 0
     SourceLocation where;
 };
 

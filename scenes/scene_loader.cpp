@@ -746,7 +746,9 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         m.check_keys({"materials", "law", "restitution", "friction", "rolling_friction", "rolling_model",
                       "rolling_damping", "characteristic_velocity", "yield_strength", "damping_factor",
                       "tangential_stiffness_factor", "unloading_floor", "reload_stiffness",
-                      "tangential_stiffness_ratio", "cohesion_energy_density"});
+                      "tangential_stiffness_ratio", "cohesion_energy_density", "tangential_model",
+                      "dynamic_friction", "adhesion", "adhesion_distance", "adhesion_force_fraction",
+                      "adhesion_stiffness_ratio", "surface_energy"});
         InteractionDefScene d;
         d.where = location(item.key_mark, item.path);
         if (auto mv = m.require("materials", "the two material names, e.g. [glass, steel]")) {
@@ -778,11 +780,13 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         }
         std::optional<std::string> law;
         if (auto n = m.get("law")) {
-            law = choice(*n, {"hertz_mindlin", "linear_spring", "hysteretic_spring", "rocky_linear_hysteresis"});
+            law = choice(*n, {"hertz_mindlin", "linear_spring", "hysteretic_spring", "rocky_linear_hysteresis",
+                              "jkr"});
             if (law)
                 d.law = *law == "linear_spring"             ? LawKind::LinearSpring
                         : *law == "hysteretic_spring"       ? LawKind::HystereticSpring
                         : *law == "rocky_linear_hysteresis" ? LawKind::RockyLinearHysteresis
+                        : *law == "jkr"                     ? LawKind::Jkr
                                                             : LawKind::HertzMindlin;
         }
         // A key that belongs to other laws: an invalid law has its own
@@ -856,6 +860,65 @@ void Loader::read_interactions(const Val& v, Scene& s) {
             if (d.cohesion_energy_density > 0.0 && rolling && *rolling != "cdt")
                 error_key(*n, "cohesion_energy_density goes with rolling_model cdt only (this interaction uses " +
                                   *rolling + ")");
+        }
+        // Rocky elastic-frictional tangential law (force-laws.md 6.14).
+        if (auto n = m.get("tangential_model")) {
+            if (auto c = choice(*n, {"mindlin", "rocky"})) d.rocky_tangential = *c == "rocky";
+            if (d.rocky_tangential) only_for(*n, "tangential_model rocky", {"rocky_linear_hysteresis"});
+        }
+        if (auto n = m.get("dynamic_friction")) {
+            if (auto x = non_negative(*n, "")) {
+                d.dynamic_friction = *x;
+                if (*x > d.friction)
+                    error_key(*n, "dynamic_friction " + n->node.Scalar() + " must not exceed friction (mu_s = " +
+                                      num_text(d.friction) + ")");
+            }
+            if (!d.rocky_tangential) error_key(*n, "dynamic_friction only applies to tangential_model rocky");
+        }
+        // Rocky adhesion (6.13).
+        if (auto n = m.get("adhesion")) {
+            if (auto c = choice(*n, {"none", "constant", "linear"}))
+                d.adhesion = *c == "constant" ? AdhesionKind::Constant
+                             : *c == "linear" ? AdhesionKind::Linear
+                                              : AdhesionKind::None;
+            if (d.adhesion != AdhesionKind::None) {
+                only_for(*n, "adhesion", {"rocky_linear_hysteresis"});
+                if (!m.has("adhesion_distance"))
+                    error_key(*n, "adhesion needs adhesion_distance (m, > 0: the gap below which it acts)");
+                if (d.adhesion == AdhesionKind::Constant && !m.has("adhesion_force_fraction"))
+                    error_key(*n, "adhesion constant needs adhesion_force_fraction (f_a, 1 = the particle's weight)");
+                if (d.adhesion == AdhesionKind::Linear && !m.has("adhesion_stiffness_ratio"))
+                    error_key(*n, "adhesion linear needs adhesion_stiffness_ratio (k_a in [0, 1])");
+                if (d.rolling_friction > 0.0)
+                    error_key(*n, "adhesion goes with no rolling model (this interaction has rolling_friction > 0)");
+            }
+        }
+        auto adhesion_key = [&](const Val& n, const std::string& key, AdhesionKind kind) {
+            // kind None: any adhesion model.
+            if (kind == AdhesionKind::None ? d.adhesion != AdhesionKind::None : d.adhesion == kind) return;
+            error_key(n, key + " only applies to adhesion " +
+                             (kind == AdhesionKind::Constant ? "constant"
+                              : kind == AdhesionKind::Linear ? "linear"
+                                                             : "constant or linear"));
+        };
+        if (auto n = m.get("adhesion_distance")) {
+            if (auto x = positive(*n, "m")) d.adhesion_distance = *x;
+            adhesion_key(*n, "adhesion_distance", AdhesionKind::None);
+        }
+        if (auto n = m.get("adhesion_force_fraction")) {
+            if (auto x = non_negative(*n, "")) d.adhesion_force_fraction = *x;
+            adhesion_key(*n, "adhesion_force_fraction", AdhesionKind::Constant);
+        }
+        if (auto n = m.get("adhesion_stiffness_ratio")) {
+            if (auto x = interval(*n, 0.0, true, 1.0, true)) d.adhesion_stiffness_ratio = *x;
+            adhesion_key(*n, "adhesion_stiffness_ratio", AdhesionKind::Linear);
+        }
+        // JKR (6.7).
+        if (auto n = m.get("surface_energy")) {
+            if (auto x = non_negative(*n, "J/m^2")) d.surface_energy = *x;
+            only_for(*n, "surface_energy", {"jkr"});
+        } else if (law && *law == "jkr") {
+            error_key(*m.get("law"), "law jkr needs surface_energy (J/m^2, >= 0; 0 is Hertz-Mindlin)");
         }
         s.interactions.push_back(std::move(d));
     }

@@ -57,5 +57,44 @@ TEST(BuildScene, AutoTimeStepFollowsTheRule) {
     EXPECT_DOUBLE_EQ(sim.dem.neighbor.skin, 0.5e-3);  // default: half the smallest radius
 }
 
+// The contact-law library part 2 keys reach the engine's pair constants
+// (force-laws.md 6.7, 6.13, 6.14), and the scenes run.
+TEST(BuildScene, RockyTangentialAdhesionAndJkrKeysReachTheEngine) {
+    std::string rocky = scene_with_top("0.04");
+    rocky.replace(rocky.find("{materials: [glass, glass], restitution: 0.5, friction: 0.5}"),
+                  std::string("{materials: [glass, glass], restitution: 0.5, friction: 0.5}").size(),
+                  "{materials: [glass, glass], law: rocky_linear_hysteresis, restitution: 0.5, friction: 0.6, "
+                  "tangential_model: rocky, dynamic_friction: 0.4, adhesion: constant, adhesion_distance: 2.0e-6, "
+                  "adhesion_force_fraction: 0.5}");
+    rocky.replace(rocky.find("time: {duration: 0.01}"), 22, "gravity: [0, 0, -9.81]\ntime: {duration: 0.01}");
+    {
+        const Scene scene = parse_scene(rocky, "/tmp/rocky.yaml");
+        coupling::Simulation sim;
+        build_simulation(scene, sim);
+        const PairParams& p = sim.dem.table.get(0, 0);
+        EXPECT_EQ(p.law, LawId::RockySlidingAdhesion);
+        EXPECT_DOUBLE_EQ(p.friction, 0.6);
+        EXPECT_DOUBLE_EQ(p.dynamic_friction, 0.4);
+        EXPECT_DOUBLE_EQ(p.adhesion_distance, 2.0e-6);
+        EXPECT_DOUBLE_EQ(p.adhesion_force_per_mass, 0.5 * 9.81);  // f_a |g|
+        EXPECT_EQ(p.adhesion_linear, 0.0);
+        sim.dem.initialize();
+        for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.dem.step());
+    }
+    std::string jkr = scene_with_top("0.04");
+    jkr.replace(jkr.find("restitution: 0.5, friction: 0.5}"), 32,
+                "law: jkr, surface_energy: 0.05, rolling_friction: 0.02, restitution: 0.5, friction: 0.5}");
+    {
+        const Scene scene = parse_scene(jkr, "/tmp/jkr.yaml");
+        coupling::Simulation sim;
+        build_simulation(scene, sim);
+        const PairParams& p = sim.dem.table.get(0, 0);
+        EXPECT_EQ(p.law, LawId::JkrCdt);
+        EXPECT_DOUBLE_EQ(p.surface_energy, 0.05);
+        sim.dem.initialize();
+        for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.dem.step());
+    }
+}
+
 }  // namespace
 }  // namespace grist::scene

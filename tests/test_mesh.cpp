@@ -6,18 +6,23 @@
 //   with the file named;
 // - mass properties against closed forms: box (exact, 1e-12 relative) and a
 //   regular-polygon prism (exact for the polygon, 1e-12);
-// - grid queries equal brute-force bounding-box overlap, exactly;
+// - grid queries equal brute-force bounding-box overlap, exactly (also on a
+//   tiling whose boxes end on cell boundaries);
 // - sphere contacts counted once: a tiled plane gives the plane's single
 //   contact anywhere (over shared edges and vertices of 6- and 8-triangle
 //   fans too), a concave corner one contact per face, a convex edge or
 //   corner one edge or vertex contact, all against the analytic distance and
 //   normal to 1e-9 relative;
+// - the shortcuts of sphere_mesh_contacts (distance bounds, reused
+//   evaluations, the grid's precomputed bounds) change no output bit against
+//   the direct rule;
 // - the catalogue meshes written by scripts/make_meshes are what they claim.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -861,6 +866,384 @@ TEST(CatalogueMeshes, AreWhatTheyClaim) {
     EXPECT_EQ(concave, 80);
     EXPECT_EQ(convex, 0);
     EXPECT_EQ(flat, static_cast<int>(chute.edge_count()) - 120 - 80);
+}
+
+// The direct rule as first written (geometry/sphere_mesh.cpp before its
+// shortcuts): every candidate classified (Ericson 2005, 5.1.5), the
+// triangles around an edge or vertex re-evaluated for each decision about
+// it. The oracle of ShortcutsChangeNoBit; kept verbatim, so that test pins
+// every output bit of the library to it.
+namespace direct_rule {
+
+Vec3 closest_on_segment(const Vec3& p0, const Vec3& p1, const Vec3& c) {
+    const Vec3 d = p1 - p0;
+    double s = dot(c - p0, d) / norm2(d);
+    s = std::clamp(s, 0.0, 1.0);
+    return p0 + s * d;
+}
+
+ClosestFeature edge_feature(const TriangleMesh& mesh, std::uint32_t t, int local_edge,
+                            const Vec3& c) {
+    const std::uint32_t e = mesh.triangle_edges(t)[local_edge];
+    const MeshEdge& edge = mesh.edge(e);
+    const Vec3 q = closest_on_segment(mesh.vertex(edge.vertex[0]), mesh.vertex(edge.vertex[1]), c);
+    return {q, norm2(c - q), FeatureKind::Edge, e};
+}
+
+ClosestFeature vertex_feature(const TriangleMesh& mesh, std::uint32_t t, int corner,
+                              const Vec3& c) {
+    const std::uint32_t v = mesh.triangle(t)[corner];
+    const Vec3& q = mesh.vertex(v);
+    return {q, norm2(c - q), FeatureKind::Vertex, v};
+}
+
+ClosestFeature closest(const TriangleMesh& mesh, std::uint32_t t, const Vec3& p) {
+    const auto& tri = mesh.triangle(t);
+    const Vec3& a = mesh.vertex(tri[0]);
+    const Vec3& b = mesh.vertex(tri[1]);
+    const Vec3& c = mesh.vertex(tri[2]);
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0.0 && d2 <= 0.0) return vertex_feature(mesh, t, 0, p);
+    const Vec3 bp = p - b;
+    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0.0 && d4 <= d3) return vertex_feature(mesh, t, 1, p);
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return edge_feature(mesh, t, 0, p);
+    const Vec3 cp = p - c;
+    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0.0 && d5 <= d6) return vertex_feature(mesh, t, 2, p);
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return edge_feature(mesh, t, 2, p);
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) return edge_feature(mesh, t, 1, p);
+    const Vec3& n = mesh.normal(t);
+    const double h = dot(ap, n);
+    return {p - h * n, h * h, FeatureKind::Face, t};
+}
+
+struct Evaluation {
+    ClosestFeature feature;
+    double distance;
+    double plane_height;
+};
+
+Evaluation evaluate(const TriangleMesh& mesh, std::uint32_t t, const Vec3& c) {
+    Evaluation ev;
+    ev.feature = closest(mesh, t, c);
+    const Vec3& a = mesh.vertex(mesh.triangle(t)[0]);
+    ev.plane_height = dot(c - a, mesh.normal(t));
+    ev.distance = ev.feature.kind == FeatureKind::Face ? std::fabs(ev.plane_height)
+                                                       : std::sqrt(ev.feature.distance2);
+    return ev;
+}
+
+bool in_edge_region(const TriangleMesh& mesh, std::uint32_t e, const Vec3& q, const Vec3& c,
+                    double slack) {
+    const MeshEdge& edge = mesh.edge(e);
+    const Vec3& p0 = mesh.vertex(edge.vertex[0]);
+    const Vec3 along = mesh.vertex(edge.vertex[1]) - p0;
+    const double along2 = norm2(along);
+    const Vec3 cq = c - q;
+    for (const std::uint32_t f : mesh.edge_faces(e)) {
+        const auto& tri = mesh.triangle(f);
+        std::uint32_t far = tri[0];
+        for (const std::uint32_t v : tri)
+            if (v != edge.vertex[0] && v != edge.vertex[1]) far = v;
+        const Vec3 offset = mesh.vertex(far) - p0;
+        const Vec3 w = offset - (dot(offset, along) / along2) * along;
+        if (dot(cq, w) > slack * norm(w)) return false;
+    }
+    return true;
+}
+
+bool in_vertex_region(const TriangleMesh& mesh, std::uint32_t v, const Vec3& c, double slack) {
+    const Vec3& p = mesh.vertex(v);
+    const Vec3 cv = c - p;
+    for (const std::uint32_t e : mesh.vertex_edges(v)) {
+        const MeshEdge& edge = mesh.edge(e);
+        const Vec3 d = mesh.vertex(edge.vertex[0] == v ? edge.vertex[1] : edge.vertex[0]) - p;
+        if (dot(cv, d) > slack * norm(d)) return false;
+    }
+    return true;
+}
+
+bool keep_edge(const TriangleMesh& mesh, std::uint32_t t, std::uint32_t e, const Vec3& q,
+               const Vec3& c, double radius, double slack) {
+    if (!in_edge_region(mesh, e, q, c, slack)) return false;
+    for (const std::uint32_t f : mesh.edge_faces(e)) {
+        if (f == t) continue;
+        const Evaluation ev = evaluate(mesh, f, c);
+        if (!(ev.distance < radius)) continue;
+        if (ev.feature.kind == FeatureKind::Face) return false;
+        if (ev.feature.kind == FeatureKind::Edge && ev.feature.feature == e && f < t) return false;
+    }
+    return true;
+}
+
+bool keep_vertex(const TriangleMesh& mesh, std::uint32_t t, std::uint32_t v, const Vec3& c,
+                 double radius, double slack) {
+    if (!in_vertex_region(mesh, v, c, slack)) return false;
+    for (const std::uint32_t f : mesh.vertex_faces(v)) {
+        if (f == t) continue;
+        const Evaluation ev = evaluate(mesh, f, c);
+        if (!(ev.distance < radius)) continue;
+        if (ev.feature.kind == FeatureKind::Face) return false;
+        if (ev.feature.kind == FeatureKind::Vertex && ev.feature.feature == v && f < t)
+            return false;
+    }
+    for (const std::uint32_t f : mesh.vertex_faces(v)) {
+        const Evaluation ev = evaluate(mesh, f, c);
+        if (!(ev.distance < radius) || ev.feature.kind != FeatureKind::Edge) continue;
+        const std::uint32_t e = ev.feature.feature;
+        const MeshEdge& edge = mesh.edge(e);
+        if ((edge.vertex[0] == v || edge.vertex[1] == v) &&
+            in_edge_region(mesh, e, ev.feature.point, c, slack))
+            return false;
+    }
+    return true;
+}
+
+MeshContact make_contact(const TriangleMesh& mesh, std::uint32_t t, const Evaluation& ev,
+                         const Vec3& c) {
+    MeshContact contact;
+    contact.point = ev.feature.point;
+    contact.distance = ev.distance;
+    contact.triangle = t;
+    contact.kind = ev.feature.kind;
+    contact.feature = ev.feature.feature;
+    contact.from_back_side = ev.plane_height < 0.0;
+    const Vec3& n = mesh.normal(t);
+    if (ev.feature.kind == FeatureKind::Face) {
+        contact.normal = ev.plane_height >= 0.0 ? -n : n;
+    } else if (ev.distance > 0.0) {
+        contact.normal = (1.0 / ev.distance) * (ev.feature.point - c);
+    } else {
+        contact.normal = -n;
+    }
+    return contact;
+}
+
+bool output_order(const MeshContact& a, const MeshContact& b) {
+    if (a.triangle != b.triangle) return a.triangle < b.triangle;
+    if (a.kind != b.kind) return static_cast<int>(a.kind) < static_cast<int>(b.kind);
+    return a.feature < b.feature;
+}
+
+bool deeper(const MeshContact& a, const MeshContact& b) {
+    if (a.distance != b.distance) return a.distance < b.distance;
+    return output_order(a, b);
+}
+
+std::vector<MeshContact> contacts(const TriangleMesh& mesh,
+                                  const std::vector<std::uint32_t>& candidates, const Vec3& centre,
+                                  double radius, int max_out) {
+    const double slack = kRelativeSlack * radius;
+    std::vector<MeshContact> found;
+    for (const std::uint32_t t : candidates) {
+        const Evaluation ev = evaluate(mesh, t, centre);
+        if (!(ev.distance < radius)) continue;
+        bool keep = true;
+        if (ev.feature.kind == FeatureKind::Edge)
+            keep = keep_edge(mesh, t, ev.feature.feature, ev.feature.point, centre, radius, slack);
+        else if (ev.feature.kind == FeatureKind::Vertex)
+            keep = keep_vertex(mesh, t, ev.feature.feature, centre, radius, slack);
+        if (!keep) continue;
+        const MeshContact contact = make_contact(mesh, t, ev, centre);
+        if (found.size() < static_cast<std::size_t>(kMaxMeshContacts)) {
+            found.push_back(contact);
+        } else {
+            auto shallowest = std::max_element(found.begin(), found.end(), deeper);
+            if (deeper(contact, *shallowest)) *shallowest = contact;
+        }
+    }
+    std::sort(found.begin(), found.end(), output_order);
+    std::vector<MeshContact> kept;
+    for (const MeshContact& c : found) {
+        int same = -1;
+        for (std::size_t j = 0; j < kept.size(); ++j)
+            if (dot(c.normal, kept[j].normal) >= kSameDirectionCosine) {
+                same = static_cast<int>(j);
+                break;
+            }
+        if (same < 0) {
+            kept.push_back(c);
+            continue;
+        }
+        const MeshContact& other = kept[static_cast<std::size_t>(same)];
+        const bool nearer = c.distance < other.distance - slack;
+        const bool tie = std::fabs(c.distance - other.distance) <= slack;
+        if (nearer || (tie && static_cast<int>(c.kind) < static_cast<int>(other.kind)))
+            kept[static_cast<std::size_t>(same)] = c;
+    }
+    if (kept.size() > static_cast<std::size_t>(max_out)) {
+        std::partial_sort(kept.begin(), kept.begin() + max_out, kept.end(), deeper);
+        kept.resize(static_cast<std::size_t>(max_out));
+    }
+    std::sort(kept.begin(), kept.end(), output_order);
+    return kept;
+}
+
+}  // namespace direct_rule
+
+bool same_bits(const Vec3& a, const Vec3& b) {
+    return std::memcmp(&a, &b, sizeof(Vec3)) == 0;
+}
+bool same_bits(double a, double b) {
+    return std::memcmp(&a, &b, sizeof(double)) == 0;
+}
+
+// The shortcuts of sphere_mesh_contacts (a candidate dropped when a bound on
+// its distance from its plane and bounding box exceeds the radius; the
+// evaluations of the closer triangles reused by the edge and vertex
+// decisions; with SphereMeshBounds, the prism bound and the face result
+// without the classification)
+// change no bit: against the direct rule, the same contacts in the same
+// order, every double bitwise equal, for both forms. Spheres are placed near
+// random triangles of the catalogue meshes, of tiled squares, of a fan of
+// slivers (width 1e-10 of their length, so that their stored normals carry
+// ~1e-6 rad of round-off), and of the tiled box placed 1 km from the origin;
+// a quarter at a distance within 1e-11 relative of the radius from their
+// triangle's plane (inside and outside the bound's margin); radii up to
+// four times the tile size, so that more than 64 triangles are closer than
+// the radius (the hit table refills); candidate lists shuffled; max_out 1,
+// 2, 4 or 64. Also the face/edge/vertex mix, to show every path is taken.
+TEST(SphereMesh, ShortcutsChangeNoBit) {
+    TestRng rng{77};
+    struct Case {
+        std::string name;
+        TriangleMesh mesh;
+        double r_lo, r_hi;
+    };
+    std::vector<Case> cases;
+    for (const char* name :
+         {"paddle_impeller.stl", "chute.obj", "lid_disc.stl", "tiled_box.stl", "belt.obj"})
+        cases.push_back({name, load_mesh(catalogue_mesh(name)), 0.001, 0.01});
+    cases.push_back({"tiled square", tiled_square(10, 1.0 / 64, false), 0.002, 0.06});
+    cases.push_back({"union jack", tiled_square(10, 1.0 / 64, true), 0.002, 0.06});
+    {
+        // A fan of 200 slivers about a tilted axis.
+        std::vector<Vec3> v{{0, 0, 0}};
+        std::vector<std::array<std::uint32_t, 3>> t;
+        const Mat3 tilt = rotation_about_axis(unit_or_zero(Vec3{1, 2, 3}), 0.7);
+        for (int k = 0; k <= 200; ++k) {
+            const double ang = 1e-10 * k, len = 0.1 * (1 + 0.3 * std::sin(k));
+            v.push_back(tilt * Vec3{len * std::cos(ang), len * std::sin(ang), 1e-12 * (k % 3)});
+            if (k > 0)
+                t.push_back({0, static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)});
+        }
+        cases.push_back({"slivers", TriangleMesh::from_triangles(v, t, 0.0), 0.001, 0.01});
+    }
+    {
+        MeshPlacement far;
+        far.translation = {1000.0, -2000.0, 500.0};
+        cases.push_back({"far box", load_mesh(catalogue_mesh("tiled_box.stl"), far), 0.001, 0.01});
+    }
+    for (const Case& k : cases) {
+        const TriangleMesh& mesh = k.mesh;
+        const TriangleGrid grid(mesh);
+        const SphereMeshBounds bounds(mesh);
+        int by_kind[3] = {0, 0, 0}, spheres_touching = 0, most_found = 0;
+        for (int q = 0; q < 2000; ++q) {
+            const double r = std::exp(rng.uniform(std::log(k.r_lo), std::log(k.r_hi)));
+            // A point of a random triangle, moved along its normal and a bit sideways.
+            const auto t = static_cast<std::uint32_t>(rng.next() % mesh.triangle_count());
+            const auto& tri = mesh.triangle(t);
+            double u = rng.uniform(0, 1), w = rng.uniform(0, 1);
+            if (u + w > 1) u = 1 - u, w = 1 - w;
+            const Vec3& a = mesh.vertex(tri[0]);
+            const Vec3 on = a + u * (mesh.vertex(tri[1]) - a) + w * (mesh.vertex(tri[2]) - a);
+            const Vec3& n = mesh.normal(t);
+            double height = rng.uniform(-1.5 * r, 1.5 * r);
+            Vec3 c = on + Vec3{rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2),
+                               rng.uniform(-0.2, 0.2)} * r;
+            if (q % 4 == 0) {
+                // At the radius from the plane, within 1e-11 relative.
+                c = on;
+                height = r * (1.0 + 1e-11 * rng.uniform(-1, 1)) * (q % 8 == 0 ? 1.0 : -1.0);
+            }
+            c = c + height * n;
+            const double reach = r * rng.uniform(1.0, 1.5);
+            std::vector<std::uint32_t> candidates;
+            grid.query(c - Vec3{reach, reach, reach}, c + Vec3{reach, reach, reach}, candidates);
+            for (std::size_t i = candidates.size(); i > 1; --i)  // Fisher-Yates, half the time
+                if (q % 2 == 1) std::swap(candidates[i - 1], candidates[rng.next() % i]);
+            const int max_out = std::array<int, 4>{1, 2, 4, 64}[rng.next() % 4];
+            const std::vector<MeshContact> want = direct_rule::contacts(mesh, candidates, c, r, max_out);
+            for (int form = 0; form < 2; ++form) {
+                std::vector<MeshContact> got(static_cast<std::size_t>(max_out));
+                const int count = static_cast<int>(candidates.size());
+                const int n_got =
+                    form == 0 ? sphere_mesh_contacts(mesh, candidates.data(), count, c, r,
+                                                     got.data(), max_out)
+                              : sphere_mesh_contacts(mesh, bounds, candidates.data(), count, c, r,
+                                                     got.data(), max_out);
+                ASSERT_EQ(static_cast<std::size_t>(n_got), want.size())
+                    << k.name << " sphere " << q << " form " << form;
+                for (std::size_t i = 0; i < want.size(); ++i) {
+                    const MeshContact& g = got[i];
+                    const MeshContact& e = want[i];
+                    EXPECT_EQ(g.triangle, e.triangle) << k.name << " sphere " << q;
+                    EXPECT_EQ(g.kind, e.kind) << k.name << " sphere " << q;
+                    EXPECT_EQ(g.feature, e.feature) << k.name << " sphere " << q;
+                    EXPECT_EQ(g.from_back_side, e.from_back_side) << k.name << " sphere " << q;
+                    EXPECT_TRUE(same_bits(g.point, e.point)) << k.name << " sphere " << q;
+                    EXPECT_TRUE(same_bits(g.normal, e.normal)) << k.name << " sphere " << q;
+                    EXPECT_TRUE(same_bits(g.distance, e.distance)) << k.name << " sphere " << q;
+                }
+            }
+            spheres_touching += !want.empty();
+            most_found = std::max(most_found, static_cast<int>(want.size()));
+            for (const MeshContact& m : want) ++by_kind[static_cast<int>(m.kind)];
+            // closest_feature itself is unchanged too.
+            for (std::size_t i = 0; i < std::min<std::size_t>(candidates.size(), 4); ++i) {
+                const ClosestFeature f = closest_feature(mesh, candidates[i], c);
+                const ClosestFeature e = direct_rule::closest(mesh, candidates[i], c);
+                EXPECT_TRUE(f.kind == e.kind && f.feature == e.feature && same_bits(f.point, e.point) &&
+                            same_bits(f.distance2, e.distance2))
+                    << k.name << " sphere " << q;
+            }
+        }
+        std::printf("%s: %d of 2000 spheres touching, at most %d contacts, face/edge/vertex %d/%d/%d\n",
+                    k.name.c_str(), spheres_touching, most_found, by_kind[0], by_kind[1], by_kind[2]);
+        EXPECT_GT(spheres_touching, 400) << k.name;
+    }
+}
+
+// The grid's de-duplication (a triangle is reported by the first of its
+// cells in the query's range) on a flat tiling whose triangle boxes end
+// exactly on cell boundaries, so every triangle sits in 2 x 2 cells, with
+// query boxes that start, end or lie exactly on those boundaries: the
+// candidates equal the brute-force box overlap, ascending, each once.
+TEST(TriangleGridQuery, BoundaryAlignedTilingEqualsBruteForce) {
+    const double s = 1.0 / 64;
+    const TriangleMesh mesh = tiled_square(16, s, true);
+    const TriangleGrid grid(mesh, s);
+    EXPECT_EQ(grid.cell_size(), s);
+    TestRng rng{13};
+    std::vector<std::uint32_t> got, expected;
+    for (int q = 0; q < 4000; ++q) {
+        Vec3 lo, hi;
+        for (int a = 0; a < 2; ++a) {
+            const int i = static_cast<int>(rng.next() % 18) - 1;
+            const int j = i + static_cast<int>(rng.next() % 4);
+            lo[a] = q % 3 == 0 ? i * s : rng.uniform(i * s, (i + 1) * s);
+            hi[a] = q % 3 == 1 ? (j + 1) * s : rng.uniform(std::max(lo[a], j * s), (j + 1) * s);
+        }
+        lo.z = q % 5 == 0 ? 0.0 : -rng.uniform(0, s);
+        hi.z = q % 7 == 0 ? 0.0 : rng.uniform(0, s);
+        got.clear();
+        grid.query(lo, hi, got);
+        expected.clear();
+        for (std::uint32_t t = 0; t < mesh.triangle_count(); ++t) {
+            const Vec3& a = grid.triangle_lo(t);
+            const Vec3& b = grid.triangle_hi(t);
+            if (a.x <= hi.x && lo.x <= b.x && a.y <= hi.y && lo.y <= b.y && a.z <= hi.z &&
+                lo.z <= b.z)
+                expected.push_back(t);
+        }
+        ASSERT_EQ(got, expected) << "query " << q;
+    }
 }
 
 }  // namespace

@@ -151,5 +151,30 @@ TEST(Determinism, StatefulLawsOneAndTwoThreadsBitwiseIdentical) {
     omp_set_num_threads(omp_get_num_procs());
 }
 
+// Rocky's static/dynamic tangential law (sliding flag in the contact state,
+// force-laws.md 6.14), and the laws acting beyond contact (longer pair
+// lists, negative overlaps): JKR (6.7) and Rocky linear adhesion (6.13).
+TEST(Determinism, RockyTangentialJkrAndAdhesionOneAndTwoThreadsBitwiseIdentical) {
+    InteractionDef rocky = drum_def();
+    rocky.normal = NormalLaw::RockyHysteresis;
+    rocky.tangential = TangentialLaw::RockySliding;
+    rocky.dynamic_friction = 0.3;
+    InteractionDef jkr = drum_def();
+    jkr.normal = NormalLaw::Jkr;
+    jkr.surface_energy = 0.05;
+    InteractionDef adhesion = rocky;
+    adhesion.rolling_friction = 0.0;
+    adhesion.adhesion = RockyAdhesion::Linear;
+    adhesion.adhesion_distance = 2e-6;
+    adhesion.adhesion_stiffness_ratio = 0.1;
+    for (const InteractionDef& def : {rocky, jkr, adhesion}) {
+        const std::vector<double> one = run_state(1, def);
+        const std::vector<double> two = run_state(2, def);
+        ASSERT_EQ(one.size(), two.size());
+        EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
+    }
+    omp_set_num_threads(omp_get_num_procs());
+}
+
 }  // namespace
 }  // namespace grist

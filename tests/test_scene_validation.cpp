@@ -275,6 +275,43 @@ class SceneValidation : public ::testing::Test {
 
 // ------------------------------------------------------------ valid scenes
 
+TEST_F(SceneValidation, ContactLawLibraryPart2KeysLoad) {
+    using grist::scene::AdhesionKind;
+    using grist::scene::LawKind;
+    const std::string one = "  - materials: [sand, sand]\n";
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
+                                      "    friction: 0.6\n    tangential_model: rocky\n    dynamic_friction: 0.4\n"
+                                      "    adhesion: linear\n    adhesion_distance: 2.0e-6\n"
+                                      "    adhesion_stiffness_ratio: 0.1\n"));
+        const auto& i = s.interactions.at(0);
+        EXPECT_EQ(i.law, LawKind::RockyLinearHysteresis);
+        EXPECT_TRUE(i.rocky_tangential);
+        ASSERT_TRUE(i.dynamic_friction.has_value());
+        EXPECT_DOUBLE_EQ(*i.dynamic_friction, 0.4);
+        EXPECT_EQ(i.adhesion, AdhesionKind::Linear);
+        EXPECT_DOUBLE_EQ(i.adhesion_distance, 2.0e-6);
+        EXPECT_DOUBLE_EQ(i.adhesion_stiffness_ratio, 0.1);
+    }
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
+                                      "    adhesion: constant\n    adhesion_distance: 1.0e-5\n"
+                                      "    adhesion_force_fraction: 0.5\n"));
+        EXPECT_EQ(s.interactions.at(0).adhesion, AdhesionKind::Constant);
+        EXPECT_DOUBLE_EQ(s.interactions.at(0).adhesion_force_fraction, 0.5);
+        EXPECT_FALSE(s.interactions.at(0).rocky_tangential);
+    }
+    {
+        const Scene s = load(replaced(kMinimalScene, one,
+                                      "  - materials: [sand, sand]\n    law: jkr\n    surface_energy: 0.05\n"
+                                      "    rolling_friction: 0.05\n"));
+        EXPECT_EQ(s.interactions.at(0).law, LawKind::Jkr);
+        EXPECT_DOUBLE_EQ(s.interactions.at(0).surface_energy, 0.05);
+    }
+}
+
 TEST_F(SceneValidation, ContactLawLibraryKeysLoad) {
     using grist::scene::LawKind;
     using grist::scene::RollingKind;
@@ -608,7 +645,7 @@ const BadCase kBadCases[] = {
     {"FormatVersion", "grist: 1", "grist: 2", "grist", "format version 2 is not supported"},
     {"UnknownLaw", "law: linear_spring", "law: linear_sprin", "interactions[1].law",
      "law 'linear_sprin' is not one of hertz_mindlin, linear_spring, hysteretic_spring, "
-     "rocky_linear_hysteresis; did you mean 'linear_spring'?"},
+     "rocky_linear_hysteresis, jkr; did you mean 'linear_spring'?"},
     {"UnknownWallType", "type: cylinder", "type: cylindre", "walls[0].type",
      "type 'cylindre' is not one of plane, box, cylinder, mesh; did you mean 'cylinder'?"},
     {"DuplicateYamlKey", "  sort_every: 10", "  sort_every: 10\n  sort_every: 11",
@@ -733,7 +770,7 @@ const BadCase kBadCases[] = {
     // contact-law library keys (force-laws.md 6.2, 6.8, 6.9, 6.12)
     {"LawTypo", "law: hertz_mindlin", "law: hysteretic_sprng", "interactions[0].law",
      "law 'hysteretic_sprng' is not one of hertz_mindlin, linear_spring, hysteretic_spring, "
-     "rocky_linear_hysteresis; did you mean 'hysteretic_spring'?"},
+     "rocky_linear_hysteresis, jkr; did you mean 'hysteretic_spring'?"},
     {"LawKeyTypo", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    cohesion_energy_densty: 1.0e4",
      "interactions[0].cohesion_energy_densty", "did you mean 'cohesion_energy_density'?",
      "    cohesion_energy_densty"},
@@ -790,6 +827,52 @@ const BadCase kBadCases[] = {
      "    rolling_friction: 0.01\n    rolling_model: rvd\n    cohesion_energy_density: 1.0e4",
      "interactions[0].cohesion_energy_density", "cohesion_energy_density goes with rolling_model cdt only",
      "    cohesion_energy_density: 1.0e4"},
+    // part 2: Rocky tangential (6.14), Rocky adhesion (6.13), JKR (6.7)
+    {"TangentialModelRockyWithHertz", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    tangential_model: rocky",
+     "interactions[0].tangential_model",
+     "tangential_model rocky only applies to law rocky_linear_hysteresis (this interaction uses hertz_mindlin",
+     "    tangential_model: rocky"},
+    {"TangentialModelTypo", "law: hertz_mindlin", "law: rocky_linear_hysteresis\n    tangential_model: rockey",
+     "interactions[0].tangential_model", "tangential_model 'rockey' is not one of mindlin, rocky; did you mean 'rocky'?",
+     "    tangential_model: rockey"},
+    {"DynamicFrictionAboveStatic", "law: hertz_mindlin",
+     "law: rocky_linear_hysteresis\n    tangential_model: rocky\n    dynamic_friction: 0.9",
+     "interactions[0].dynamic_friction", "dynamic_friction 0.9 must not exceed friction (mu_s = 0.5)",
+     "    dynamic_friction: 0.9"},
+    {"DynamicFrictionWithoutRockyTangential", "law: hertz_mindlin",
+     "law: rocky_linear_hysteresis\n    dynamic_friction: 0.3", "interactions[0].dynamic_friction",
+     "dynamic_friction only applies to tangential_model rocky", "    dynamic_friction: 0.3"},
+    {"AdhesionWithHertz", "    rolling_friction: 0.01",
+     "    adhesion: linear\n    adhesion_distance: 1.0e-6\n    adhesion_stiffness_ratio: 0.1",
+     "interactions[0].adhesion", "adhesion only applies to law rocky_linear_hysteresis", "    adhesion: linear"},
+    {"AdhesionWithoutDistance", "law: hertz_mindlin\n    restitution: 0.3\n    friction: 0.5\n    rolling_friction: 0.01",
+     "law: rocky_linear_hysteresis\n    restitution: 0.3\n    friction: 0.5\n    adhesion: constant\n    adhesion_force_fraction: 0.5",
+     "interactions[0].adhesion", "adhesion needs adhesion_distance", "    adhesion: constant"},
+    {"AdhesionConstantWithoutFraction", "law: hertz_mindlin\n    restitution: 0.3\n    friction: 0.5\n    rolling_friction: 0.01",
+     "law: rocky_linear_hysteresis\n    restitution: 0.3\n    friction: 0.5\n    adhesion: constant\n    adhesion_distance: 1.0e-6",
+     "interactions[0].adhesion", "adhesion constant needs adhesion_force_fraction", "    adhesion: constant"},
+    {"AdhesionRatioWithConstant", "law: hertz_mindlin\n    restitution: 0.3\n    friction: 0.5\n    rolling_friction: 0.01",
+     "law: rocky_linear_hysteresis\n    restitution: 0.3\n    friction: 0.5\n    adhesion: constant\n    adhesion_distance: 1.0e-6\n"
+     "    adhesion_force_fraction: 0.5\n    adhesion_stiffness_ratio: 0.1",
+     "interactions[0].adhesion_stiffness_ratio", "adhesion_stiffness_ratio only applies to adhesion linear",
+     "    adhesion_stiffness_ratio: 0.1"},
+    {"AdhesionDistanceWithoutAdhesion", "law: hertz_mindlin", "law: rocky_linear_hysteresis\n    adhesion_distance: 1.0e-6",
+     "interactions[0].adhesion_distance", "adhesion_distance only applies to adhesion constant or linear",
+     "    adhesion_distance: 1.0e-6"},
+    {"AdhesionRatioAboveOne", "law: hertz_mindlin\n    restitution: 0.3\n    friction: 0.5\n    rolling_friction: 0.01",
+     "law: rocky_linear_hysteresis\n    restitution: 0.3\n    friction: 0.5\n    adhesion: linear\n    adhesion_distance: 1.0e-6\n    adhesion_stiffness_ratio: 2",
+     "interactions[0].adhesion_stiffness_ratio", "adhesion_stiffness_ratio 2 is outside [0, 1]",
+     "    adhesion_stiffness_ratio: 2"},
+    {"JkrWithoutSurfaceEnergy", "law: hertz_mindlin", "law: jkr", "interactions[0].law",
+     "law jkr needs surface_energy", "law: jkr"},
+    {"SurfaceEnergyWithHertz", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    surface_energy: 0.05",
+     "interactions[0].surface_energy", "surface_energy only applies to law jkr (this interaction uses hertz_mindlin",
+     "    surface_energy: 0.05"},
+    {"SurfaceEnergyNegative", "law: hertz_mindlin", "law: jkr\n    surface_energy: -1", "interactions[0].surface_energy",
+     "surface_energy -1 must be >= 0 (J/m^2)", "    surface_energy: -1"},
+    {"JkrWithRvd", "law: hertz_mindlin", "law: jkr\n    surface_energy: 0.05\n    rolling_model: rvd",
+     "interactions[0].rolling_model", "rolling_model rvd only applies to law hertz_mindlin (this interaction uses jkr)",
+     "    rolling_model: rvd"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, SceneBadValue, ::testing::ValuesIn(kBadCases),
