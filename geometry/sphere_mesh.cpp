@@ -1,11 +1,28 @@
 // Sphere-mesh contact without double counting; the rule and its reasons are
 // in sphere_mesh.hpp. Everything here runs per particle per step, so nothing
-// allocates: decisions about an edge or vertex re-evaluate the few triangles
-// around it (about 25 ns each) instead of storing per-candidate results.
+// allocates. The contacts are exactly (bitwise) those of the direct rule,
+// which classifies every candidate (Ericson) and re-evaluates the triangles
+// around an edge or vertex for each decision about it; the shortcuts below
+// make it cheaper without changing a bit (tests/test_mesh.cpp
+// ShortcutsChangeNoBit holds the direct rule and compares):
+// - a candidate whose distance is surely >= the radius (a lower bound with a
+//   round-off margin) is dropped before the classification, or during it
+//   before an edge point or a square root is computed;
+// - with SphereMeshBounds, the bound is tighter (the triangle's prism: its
+//   plane slab and the half-spaces through its edges) and a centre that
+//   projects well inside the triangle gets its face result without the
+//   classification, where it is provably the one Ericson's test gives;
+// - the candidates closer than the radius ("hits", few) are kept with their
+//   evaluations, and the decisions about an edge or vertex look the faces
+//   around it up there instead of re-evaluating them (a face on an edge or
+//   at a vertex closer than the radius is itself closer than the radius, so
+//   it is a hit; one that is not found is evaluated as before);
+// - region tests skip the square root when the sign already decides.
 #include "sphere_mesh.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace grist::geometry {
 namespace {
@@ -27,31 +44,304 @@ ClosestFeature edge_feature(const TriangleMesh& mesh, std::uint32_t triangle, in
     return {q, norm2(c - q), FeatureKind::Edge, e};
 }
 
-ClosestFeature vertex_feature(const TriangleMesh& mesh, std::uint32_t triangle, int corner,
-                              const Vec3& c) {
-    const std::uint32_t v = mesh.triangle(triangle)[corner];
-    const Vec3& q = mesh.vertex(v);
+ClosestFeature vertex_feature(std::uint32_t v, const Vec3& q, const Vec3& c) {
     return {q, norm2(c - q), FeatureKind::Vertex, v};
 }
 
-// A triangle's closest feature and the contact distance the rest of the file
-// uses for it: |signed plane distance| for a face, |c - q| otherwise. One
-// function, so every decision about a triangle sees the same numbers.
+// What a classification may leave out: a vertex or edge result surely at
+// least the radius away. A vertex at squared distance > vertex2 (the
+// radius squared, raised past its rounding) is: sqrt is monotone and
+// correctly rounded, and the squared distance is the very value the
+// evaluation takes the root of. An edge whose line is farther than `line` (the
+// radius plus the bound's round-off margin) is, through the identity
+// |w|^2 |e|^2 - (w . e)^2 = |w x e|^2 = (distance to the line)^2 |e|^2, whose
+// computed value is within 16 eps |w|^2 |e|^2 of exact (64 is used).
+struct Cutoff {
+    double vertex2;
+    double line;
+    bool vertex_beyond(double d2) const { return d2 > vertex2; }
+    bool line_beyond(const Vec3& e, const Vec3& w) const {
+        const double e2 = norm2(e), w2 = norm2(w), t = dot(e, w);
+        return w2 * e2 - t * t > (line * line + 64.0 * 0x1p-53 * w2) * e2;
+    }
+};
+
+// Ericson, Real-Time Collision Detection, 2005, section 5.1.5
+// ClosestPtPointTriangle, with the region tests in his order, on the corners
+// a, b, c (= mesh.vertex(triangle(t)[0..2])) the caller has loaded. With
+// kCut, returns false (f unset) for a vertex or edge result the cutoff
+// settles as too far; otherwise sets f and returns true.
+template <bool kCut>
+bool classify(const TriangleMesh& mesh, std::uint32_t triangle, const Vec3& a, const Vec3& b,
+              const Vec3& c, const Vec3& p, const Cutoff& cut, ClosestFeature& f) {
+    const auto& tri = mesh.triangle(triangle);
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0.0 && d2 <= 0.0) {
+        if (kCut && cut.vertex_beyond(norm2(ap))) return false;
+        f = vertex_feature(tri[0], a, p);
+        return true;
+    }
+    const Vec3 bp = p - b;
+    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0.0 && d4 <= d3) {
+        if (kCut && cut.vertex_beyond(norm2(bp))) return false;
+        f = vertex_feature(tri[1], b, p);
+        return true;
+    }
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+        if (kCut && cut.line_beyond(ab, ap)) return false;
+        f = edge_feature(mesh, triangle, 0, p);
+        return true;
+    }
+    const Vec3 cp = p - c;
+    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0.0 && d5 <= d6) {
+        if (kCut && cut.vertex_beyond(norm2(cp))) return false;
+        f = vertex_feature(tri[2], c, p);
+        return true;
+    }
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+        if (kCut && cut.line_beyond(ac, ap)) return false;
+        f = edge_feature(mesh, triangle, 2, p);
+        return true;
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+        if (kCut && cut.line_beyond(c - b, bp)) return false;
+        f = edge_feature(mesh, triangle, 1, p);
+        return true;
+    }
+    // Interior: the orthogonal projection onto the plane (the same point as
+    // Ericson's barycentric a + v ab + w ac, with less round-off).
+    const Vec3& n = mesh.normal(triangle);
+    const double h = dot(ap, n);
+    f = {p - h * n, h * h, FeatureKind::Face, triangle};
+    return true;
+}
+
+ClosestFeature closest_feature_of(const TriangleMesh& mesh, std::uint32_t triangle,
+                                  const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p) {
+    ClosestFeature f;
+    classify<false>(mesh, triangle, a, b, c, p, Cutoff{}, f);
+    return f;
+}
+
+// A triangle's evaluation: its closest feature and the contact distance the
+// rest of the file uses for it, |signed plane distance| for a face, |c - q|
+// otherwise. Made by classify() and finish() only (or, for a face result
+// proven so, by the same expressions), so every decision about a triangle
+// sees the same numbers.
 struct Evaluation {
     ClosestFeature feature;
     double distance;
     double plane_height;  // dot(c - v0, n): > 0 on the normal side
 };
 
-Evaluation evaluate(const TriangleMesh& mesh, std::uint32_t t, const Vec3& c) {
-    Evaluation ev;
-    ev.feature = closest_feature(mesh, t, c);
-    const Vec3& a = mesh.vertex(mesh.triangle(t)[0]);
+// Evaluations are written in place (callers evaluate into their tables:
+// returning the struct and copying it costs more than the arithmetic).
+void finish(const TriangleMesh& mesh, std::uint32_t t, const Vec3& a, const Vec3& c,
+            Evaluation& ev) {
     ev.plane_height = dot(c - a, mesh.normal(t));
     ev.distance = ev.feature.kind == FeatureKind::Face ? std::fabs(ev.plane_height)
                                                        : std::sqrt(ev.feature.distance2);
-    return ev;
 }
+
+// The evaluation, or false when the cutoff settles the triangle as too far.
+bool evaluate_within(const TriangleMesh& mesh, std::uint32_t t, const Vec3& a, const Vec3& b,
+                     const Vec3& c3, const Vec3& c, const Cutoff& cut, Evaluation& ev) {
+    if (!classify<true>(mesh, t, a, b, c3, c, cut, ev.feature)) return false;
+    finish(mesh, t, a, c, ev);
+    return true;
+}
+
+// Candidates that cannot touch. A candidate is dropped before (or during) the
+// closest-feature classification when a lower bound on the distance its
+// evaluation would give exceeds the radius by a margin for round-off, so
+// that the evaluation would surely give distance >= radius (and the
+// candidate be dropped then).
+//
+// Bound. With h(x) = n . (x - v0) for the stored unit normal n, and misfit
+// H = max(|h(v1)|, |h(v2)|) (0 up to round-off for a well-shaped triangle),
+// every point q of the triangle has |h(q)| <= H, so |p - q| >= |h(p)| - H: the
+// plane bound, which also bounds the evaluation's face distance |h(p)|.
+// Any convex set C holding the triangle gives dist(p, C) <= |p - q|; for a
+// face result (the projection of p inside the triangle), |h(p)| >=
+// cos(theta) dist(p, triangle) - H, theta being the stored normal's angle to
+// the exact one (below 6e-4 rad for the least well-shaped triangle a mesh
+// keeps, mesh.cpp kDegenerateAreaRatio, so cos(theta) > 1 - 2e-7; 1 - 1e-6 is
+// used). So
+//     distance >= max(|h(p)|, (1 - 1e-6) dist(p, C)) - H - round-off,
+// with C the triangle's prism (SphereMeshBounds). Without SphereMeshBounds,
+// the plane bound alone, then the classification's Cutoff: a vertex or edge
+// result is dropped before its point and square root are computed.
+// Round-off: every quantity here and in the evaluation is within a few ulps of
+// the coordinates involved; the margin is kBoundRoundoff (about 1e4 ulps)
+// times their magnitudes (|p|_1 per sphere, the corners' share per triangle)
+// plus the radius. Candidates within the margin of the radius take the full
+// path, which decides exactly.
+constexpr double kBoundRoundoff = 1e-12;
+constexpr double kCos2 = (1.0 - 1e-6) * (1.0 - 1e-6);
+constexpr double kEps = 0x1p-53;  // unit round-off of double
+
+// Branch-free (which bound applies, and on which axes or edges there is a
+// gap, varies from candidate to candidate): max(x, 0) as (x + |x|) / 2, exact
+// in binary floating point (compilers turn x > 0 ? x : 0 into a branch).
+inline double max0(double x) {
+    return 0.5 * (x + std::fabs(x));
+}
+
+inline double l1(const Vec3& v) {
+    return std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z);
+}
+
+// The per-sphere parts of the margin.
+struct SphereMargin {
+    double round;  // kBoundRoundoff |p|_1
+    double need;   // radius + round + kBoundRoundoff radius
+    double vertex2;  // Cutoff::vertex2
+    SphereMargin(const Vec3& p, double radius)
+        : round(kBoundRoundoff * l1(p)),
+          need(radius + round + kBoundRoundoff * radius),
+          vertex2(radius * radius * (1.0 + 4.0 * kEps)) {}
+};
+
+// The bound from the corners: the plane, then the classification with its
+// cutoffs (sphere_mesh_contacts without SphereMeshBounds).
+struct CornerBound {
+    const TriangleMesh& mesh;
+    const Vec3& p;
+    SphereMargin margin;
+
+    // Starts loading what skip_or_evaluate(t) reads first.
+    void prefetch(std::uint32_t t) const {
+        __builtin_prefetch(&mesh.triangle(t));
+        __builtin_prefetch(&mesh.normal(t));
+    }
+
+    // True when triangle t surely has distance >= radius; otherwise fills ev.
+    bool skip_or_evaluate(std::uint32_t t, Evaluation& ev) const {
+        const auto& tri = mesh.triangle(t);
+        const Vec3& a = mesh.vertex(tri[0]);
+        const Vec3& b = mesh.vertex(tri[1]);
+        const Vec3& c = mesh.vertex(tri[2]);
+        const Vec3& n = mesh.normal(t);
+        const Vec3 ab = b - a, ac = c - a;
+        const double misfit = std::max(std::fabs(dot(ab, n)), std::fabs(dot(ac, n)));
+        const double need = margin.need + misfit + kBoundRoundoff * (2.0 * l1(a) + l1(ab) + l1(ac));
+        const double height = std::fabs(dot(p - a, n));
+        // The plane settles every candidate of a sphere that does not touch
+        // a flat wall; the classification's cutoffs most of the others.
+        if (height > need) return true;
+        return !evaluate_within(mesh, t, a, b, c, p, Cutoff{margin.vertex2, need}, ev);
+    }
+};
+
+// The bound from SphereMeshBounds: the prism, and the face shortcut.
+//
+// Prism. The triangle lies in the slab |n . x - offset| <= slack and in each
+// half-space m_k . x <= o_k (SphereMeshBounds::Triangle). With u the slab's
+// violation by p and v the largest half-space violation, both lowered by the
+// round-off of evaluating them at p, dist(p, prism)^2 >= (u^2 + v^2)(1 - s)
+// for unit normals whose dot products are at most s (the skew, ~1e-16): the
+// distance to two half-spaces whose normals make an angle of cosine c is at
+// least sqrt(u^2 + v^2 - 2|c| u v).
+//
+// Face shortcut. Ericson's test in double precision reaches its interior
+// (face) branch when the exact projection of p lies inside the triangle,
+// deeper than s from every edge line, with s > 28 eps (L P)^2 / (2A e_min)
+// and s^2 > 14 eps L P (L, e_min the longest and shortest edge, 2A twice the
+// area, P = L + |h(p)| >= |p - corner|): its quantities d1..d6 are within
+// 6 eps L P of exact and va, vb, vc within 28 eps (L P)^2; exactly, vc =
+// s_ab 2A |ab| (s_ab the projection's depth inside edge ab; likewise va, vb),
+// and of each corner's two region tests one quantity is at least s^2 (e.g.
+// u_b d1 + u_c d2 = |proj(p) - a|^2 with barycentric weights summing to at
+// most 1), so every region test fails. (64 and 32 are used for 28 and 14.)
+// The depth inside edge k is at least -(m_k . p - o_k) - theta |h| -
+// round-off, theta bounding the stored normal's tilt (m_k is normal to it,
+// not to the exact plane); SphereMeshBounds keeps theta, L, the factor
+// 64 eps L^2 / (2A e_min) and the triangle's round-off. The face result is
+// then computed with the evaluation's own expressions, so its bits are the
+// same.
+struct PrismBound {
+    const TriangleMesh& mesh;
+    const SphereMeshBounds& bounds;
+    const Vec3& p;
+    SphereMargin margin;
+
+    void prefetch(std::uint32_t t) const {
+        const char* at = reinterpret_cast<const char*>(&bounds.triangle(t));
+        for (std::size_t k = 0; k < sizeof(SphereMeshBounds::Triangle); k += 64)
+            __builtin_prefetch(at + k);
+    }
+
+    bool skip_or_evaluate(std::uint32_t t, Evaluation& ev) const {
+        const SphereMeshBounds::Triangle& b = bounds.triangle(t);
+        const double height = std::fabs(dot(b.normal, p) - b.offset);
+        const double need = margin.need + b.slack;
+        const double v0 = dot(b.edge_normal[0], p) - b.edge_offset[0];
+        const double v1 = dot(b.edge_normal[1], p) - b.edge_offset[1];
+        const double v2 = dot(b.edge_normal[2], p) - b.edge_offset[2];
+        const double v = std::max(std::max(v0, v1), v2);
+        const double out = max0(v - margin.round);
+        const double u = max0(height - b.slack - margin.round);
+        const bool beyond =
+            (height > need) | (kCos2 * (1.0 - b.skew) * (u * u + out * out) > need * need);
+        if (beyond) return true;
+        const double depth = -(v + b.inner_margin + b.tilt * height + 2.0 * margin.round);
+        const double reach = b.size + height;  // P
+        if (depth > b.face_quadratic * reach * reach && depth * depth > 32.0 * kEps * b.size * reach) {
+            // classify()'s face result and finish(), term by term (b.corner and
+            // b.normal are copies of corner 0 and mesh.normal(t)).
+            const Vec3& a = b.corner;
+            const Vec3& n = b.normal;
+            const Vec3 ap = p - a;
+            const double h = dot(ap, n);
+            ev.feature = {p - h * n, h * h, FeatureKind::Face, t};
+            ev.plane_height = dot(p - a, n);
+            ev.distance = std::fabs(ev.plane_height);
+            return false;
+        }
+        const auto& tri = mesh.triangle(t);
+        return !evaluate_within(mesh, t, b.corner, mesh.vertex(tri[1]), mesh.vertex(tri[2]), p,
+                                Cutoff{margin.vertex2, need}, ev);
+    }
+};
+
+// A candidate closer than the radius, with its evaluation.
+struct Hit {
+    std::uint32_t triangle;
+    Evaluation ev;
+};
+
+// The hits of the current pass, and how the decisions about edges and
+// vertices see another triangle: its stored evaluation when it is a hit,
+// otherwise (not a candidate, or a candidate at >= radius) its evaluation,
+// or the knowledge that its distance is >= radius. Callers read the
+// evaluation only when the triangle is closer than the radius.
+template <class Bound>
+struct HitTable {
+    const Bound& bound;
+    double radius;
+    const Hit* hits;
+    int count;
+
+    // Sets `out` and returns true when triangle f is closer than the radius.
+    bool closer(std::uint32_t f, const Evaluation*& out, Evaluation& scratch) const {
+        for (int i = 0; i < count; ++i)
+            if (hits[i].triangle == f) {
+                out = &hits[i].ev;
+                return true;
+            }
+        if (bound.skip_or_evaluate(f, scratch)) return false;
+        out = &scratch;
+        return scratch.distance < radius;
+    }
+    const TriangleMesh& mesh() const { return bound.mesh; }
+    const Vec3& centre() const { return bound.p; }
+};
 
 bool edge_has_vertex(const MeshEdge& edge, std::uint32_t v) {
     return edge.vertex[0] == v || edge.vertex[1] == v;
@@ -61,7 +351,8 @@ bool edge_has_vertex(const MeshEdge& edge, std::uint32_t v) {
 // each face, the centre must not lie on the face's side of the edge, i.e.
 // (c - q) . w <= slack |w|, with w the in-plane direction from the edge to the
 // face's far corner (Ericson 2005, 5.1.5: the edge's Voronoi region of that
-// triangle). Works from either side of an open surface.
+// triangle). Works from either side of an open surface. (c - q) . w <= 0
+// passes without |w| (slack |w| >= 0).
 bool in_edge_region(const TriangleMesh& mesh, std::uint32_t e, const Vec3& q, const Vec3& c,
                     double slack) {
     const MeshEdge& edge = mesh.edge(e);
@@ -76,7 +367,8 @@ bool in_edge_region(const TriangleMesh& mesh, std::uint32_t e, const Vec3& q, co
             if (v != edge.vertex[0] && v != edge.vertex[1]) far = v;
         const Vec3 offset = mesh.vertex(far) - p0;
         const Vec3 w = offset - (dot(offset, along) / along2) * along;
-        if (dot(cq, w) > slack * norm(w)) return false;
+        const double side = dot(cq, w);
+        if (side > 0.0 && side > slack * norm(w)) return false;
     }
     return true;
 }
@@ -89,7 +381,8 @@ bool in_vertex_region(const TriangleMesh& mesh, std::uint32_t v, const Vec3& c, 
     for (const std::uint32_t e : mesh.vertex_edges(v)) {
         const MeshEdge& edge = mesh.edge(e);
         const Vec3 d = mesh.vertex(edge.vertex[0] == v ? edge.vertex[1] : edge.vertex[0]) - p;
-        if (dot(cv, d) > slack * norm(d)) return false;
+        const double side = dot(cv, d);
+        if (side > 0.0 && side > slack * norm(d)) return false;
     }
     return true;
 }
@@ -97,47 +390,49 @@ bool in_vertex_region(const TriangleMesh& mesh, std::uint32_t v, const Vec3& c, 
 // Edge contact of triangle t on edge e: emitted by t only if the centre is in
 // the edge's region, no face on e has a face contact, and t is the smallest
 // face on e reporting e.
-bool keep_edge(const TriangleMesh& mesh, std::uint32_t t, std::uint32_t e, const Vec3& q,
-               const Vec3& c, double radius, double slack) {
+template <class Table>
+bool keep_edge(const Table& hits, std::uint32_t t, std::uint32_t e, const Vec3& q,
+               double slack) {
+    const TriangleMesh& mesh = hits.mesh();
     // The region test first: it is cheap and rejects most edge hits.
-    if (!in_edge_region(mesh, e, q, c, slack)) return false;
+    if (!in_edge_region(mesh, e, q, hits.centre(), slack)) return false;
+    Evaluation scratch;
     for (const std::uint32_t f : mesh.edge_faces(e)) {
         if (f == t) continue;
-        const Evaluation ev = evaluate(mesh, f, c);
-        if (!(ev.distance < radius)) continue;
-        if (ev.feature.kind == FeatureKind::Face) return false;
-        if (ev.feature.kind == FeatureKind::Edge && ev.feature.feature == e && f < t) return false;
+        const Evaluation* ev = nullptr;
+        if (!hits.closer(f, ev, scratch)) continue;
+        if (ev->feature.kind == FeatureKind::Face) return false;
+        if (ev->feature.kind == FeatureKind::Edge && ev->feature.feature == e && f < t) return false;
     }
     return true;
 }
 
 // Vertex contact of triangle t on vertex v, the same way; an incident edge
 // reported by a face at v is kept (and so suppresses v) when its point is in
-// its region, since the first pass found no face contact at v.
-bool keep_vertex(const TriangleMesh& mesh, std::uint32_t t, std::uint32_t v, const Vec3& c,
-                 double radius, double slack) {
-    if (!in_vertex_region(mesh, v, c, slack)) return false;
+// its region, since the first pass found no face contact at v. (The direct
+// rule tests the faces at v in two sweeps; any failed test rejects, so one
+// sweep decides the same. t itself reports v, not an edge.)
+template <class Table>
+bool keep_vertex(const Table& hits, std::uint32_t t, std::uint32_t v, double slack) {
+    const TriangleMesh& mesh = hits.mesh();
+    if (!in_vertex_region(mesh, v, hits.centre(), slack)) return false;
+    Evaluation scratch;
     for (const std::uint32_t f : mesh.vertex_faces(v)) {
         if (f == t) continue;
-        const Evaluation ev = evaluate(mesh, f, c);
-        if (!(ev.distance < radius)) continue;
-        if (ev.feature.kind == FeatureKind::Face) return false;
-        if (ev.feature.kind == FeatureKind::Vertex && ev.feature.feature == v && f < t)
-            return false;
-    }
-    for (const std::uint32_t f : mesh.vertex_faces(v)) {
-        const Evaluation ev = evaluate(mesh, f, c);
-        if (!(ev.distance < radius) || ev.feature.kind != FeatureKind::Edge) continue;
-        const std::uint32_t e = ev.feature.feature;
-        if (edge_has_vertex(mesh.edge(e), v) && in_edge_region(mesh, e, ev.feature.point, c, slack))
+        const Evaluation* ev = nullptr;
+        if (!hits.closer(f, ev, scratch)) continue;
+        const FeatureKind kind = ev->feature.kind;
+        if (kind == FeatureKind::Face) return false;
+        if (kind == FeatureKind::Vertex && ev->feature.feature == v && f < t) return false;
+        if (kind == FeatureKind::Edge && edge_has_vertex(mesh.edge(ev->feature.feature), v) &&
+            in_edge_region(mesh, ev->feature.feature, ev->feature.point, hits.centre(), slack))
             return false;
     }
     return true;
 }
 
-MeshContact make_contact(const TriangleMesh& mesh, std::uint32_t t, const Evaluation& ev,
-                         const Vec3& c) {
-    MeshContact contact;
+void make_contact(const TriangleMesh& mesh, std::uint32_t t, const Evaluation& ev, const Vec3& c,
+                  MeshContact& contact) {
     contact.point = ev.feature.point;
     contact.distance = ev.distance;
     contact.triangle = t;
@@ -153,7 +448,6 @@ MeshContact make_contact(const TriangleMesh& mesh, std::uint32_t t, const Evalua
     } else {
         contact.normal = -n;
     }
-    return contact;
 }
 
 int kind_rank(FeatureKind k) {
@@ -171,42 +465,10 @@ bool deeper(const MeshContact& a, const MeshContact& b) {
     return output_order(a, b);
 }
 
-}  // namespace
 
-ClosestFeature closest_feature(const TriangleMesh& mesh, std::uint32_t triangle,
-                               const Vec3& centre) {
-    // Ericson, Real-Time Collision Detection, 2005, section 5.1.5
-    // ClosestPtPointTriangle, with the region tests in his order.
-    const auto& tri = mesh.triangle(triangle);
-    const Vec3& a = mesh.vertex(tri[0]);
-    const Vec3& b = mesh.vertex(tri[1]);
-    const Vec3& c = mesh.vertex(tri[2]);
-    const Vec3& p = centre;
-    const Vec3 ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-    if (d1 <= 0.0 && d2 <= 0.0) return vertex_feature(mesh, triangle, 0, p);
-    const Vec3 bp = p - b;
-    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-    if (d3 >= 0.0 && d4 <= d3) return vertex_feature(mesh, triangle, 1, p);
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return edge_feature(mesh, triangle, 0, p);
-    const Vec3 cp = p - c;
-    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-    if (d6 >= 0.0 && d5 <= d6) return vertex_feature(mesh, triangle, 2, p);
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return edge_feature(mesh, triangle, 2, p);
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
-        return edge_feature(mesh, triangle, 1, p);
-    // Interior: the orthogonal projection onto the plane (the same point as
-    // Ericson's barycentric a + v ab + w ac, with less round-off).
-    const Vec3& n = mesh.normal(triangle);
-    const double h = dot(ap, n);
-    return {p - h * n, h * h, FeatureKind::Face, triangle};
-}
-
-int sphere_mesh_contacts(const TriangleMesh& mesh, const std::uint32_t* candidates, int count,
-                         const Vec3& centre, double radius, MeshContact* out, int max_out) {
+template <class Bound>
+int contacts(const TriangleMesh& mesh, const Bound& bound, const std::uint32_t* candidates,
+             int count, const Vec3& centre, double radius, MeshContact* out, int max_out) {
     if (max_out <= 0 || !(radius > 0.0)) return 0;
     const double slack = kRelativeSlack * radius;
     // Uninitialised scratch (Vec3's member initialisers would zero 4.6 kB per
@@ -215,26 +477,57 @@ int sphere_mesh_contacts(const TriangleMesh& mesh, const std::uint32_t* candidat
         Scratch() {}
         MeshContact items[kMaxMeshContacts];
     } scratch;
+    constexpr int kHitCapacity = 64;
+    union HitScratch {
+        HitScratch() {}
+        Hit items[kHitCapacity];
+    } hit_scratch;
     MeshContact* found = scratch.items;
+    Hit* hit = hit_scratch.items;
     int n = 0;
+    // Keeps or drops the hits [0, nh) in candidate order, the direct rule's
+    // order (the pass below collects up to kHitCapacity at a time).
+    auto decide = [&](int nh) {
+        const HitTable<Bound> table{bound, radius, hit, nh};
+        for (int i = 0; i < nh; ++i) {
+            const std::uint32_t t = hit[i].triangle;
+            const Evaluation& ev = hit[i].ev;
+            bool keep = true;
+            if (ev.feature.kind == FeatureKind::Edge)
+                keep = keep_edge(table, t, ev.feature.feature, ev.feature.point, slack);
+            else if (ev.feature.kind == FeatureKind::Vertex)
+                keep = keep_vertex(table, t, ev.feature.feature, slack);
+            if (!keep) continue;
+            if (n < kMaxMeshContacts) {
+                make_contact(mesh, t, ev, centre, found[n++]);
+            } else {
+                MeshContact contact;
+                make_contact(mesh, t, ev, centre, contact);
+                // Full: replace the shallowest if this one is deeper.
+                MeshContact* shallowest = std::max_element(found, found + n, deeper);
+                if (deeper(contact, *shallowest)) *shallowest = contact;
+            }
+        }
+    };
+    // The candidates' data come from all over memory: ask for all of it
+    // first, so that the loads overlap.
+    for (int i = 0; i < count; ++i) bound.prefetch(candidates[i]);
+    int nh = 0;
     for (int i = 0; i < count; ++i) {
         const std::uint32_t t = candidates[i];
-        const Evaluation ev = evaluate(mesh, t, centre);
-        if (!(ev.distance < radius)) continue;
-        bool keep = true;
-        if (ev.feature.kind == FeatureKind::Edge)
-            keep = keep_edge(mesh, t, ev.feature.feature, ev.feature.point, centre, radius, slack);
-        else if (ev.feature.kind == FeatureKind::Vertex)
-            keep = keep_vertex(mesh, t, ev.feature.feature, centre, radius, slack);
-        if (!keep) continue;
-        const MeshContact contact = make_contact(mesh, t, ev, centre);
-        if (n < kMaxMeshContacts) {
-            found[n++] = contact;
-        } else {
-            // Full: replace the shallowest if this one is deeper.
-            MeshContact* shallowest = std::max_element(found, found + n, deeper);
-            if (deeper(contact, *shallowest)) *shallowest = contact;
+        if (nh == kHitCapacity) {  // full: decide these first (the order is kept)
+            decide(nh);
+            nh = 0;
         }
+        Hit& h = hit[nh];
+        if (bound.skip_or_evaluate(t, h.ev) || !(h.ev.distance < radius)) continue;
+        h.triangle = t;
+        ++nh;
+    }
+    decide(nh);
+    if (n <= 1) {  // the common cases; what the merge below leaves of them
+        if (n == 1) out[0] = found[0];
+        return n;
     }
     // Candidate order must not matter: merge in output order.
     std::sort(found, found + n, output_order);
@@ -265,6 +558,74 @@ int sphere_mesh_contacts(const TriangleMesh& mesh, const std::uint32_t* candidat
     std::sort(found, found + kept, output_order);
     std::copy(found, found + kept, out);
     return kept;
+}
+
+}  // namespace
+
+ClosestFeature closest_feature(const TriangleMesh& mesh, std::uint32_t triangle,
+                               const Vec3& centre) {
+    const auto& tri = mesh.triangle(triangle);
+    return closest_feature_of(mesh, triangle, mesh.vertex(tri[0]), mesh.vertex(tri[1]),
+                              mesh.vertex(tri[2]), centre);
+}
+
+SphereMeshBounds::SphereMeshBounds(const TriangleMesh& mesh) : triangles_(mesh.triangle_count()) {
+    const double inf = std::numeric_limits<double>::infinity();
+    for (std::uint32_t t = 0; t < mesh.triangle_count(); ++t) {
+        const auto& tri = mesh.triangle(t);
+        const Vec3 v[3] = {mesh.vertex(tri[0]), mesh.vertex(tri[1]), mesh.vertex(tri[2])};
+        const Vec3& n = mesh.normal(t);
+        Triangle& r = triangles_[t];
+        r.normal = n;
+        r.offset = dot(n, v[0]);
+        const Vec3 ab = v[1] - v[0], ac = v[2] - v[0];
+        const double misfit = std::max(std::fabs(dot(ab, n)), std::fabs(dot(ac, n)));
+        r.slack = misfit + kBoundRoundoff * (2.0 * l1(v[0]) + l1(ab) + l1(ac));
+        // Edge k joins corners k and k + 1; its half-space holds all three
+        // corners (the largest of their offsets) whichever way m_k points.
+        const double round = kBoundRoundoff * std::max({l1(v[0]), l1(v[1]), l1(v[2])});
+        double skew = 0.0, longest = 0.0, shortest = inf;
+        bool outward = true;
+        for (int k = 0; k < 3; ++k) {
+            const Vec3& p0 = v[k];
+            const Vec3& p1 = v[(k + 1) % 3];
+            const Vec3& far = v[(k + 2) % 3];
+            const Vec3 e = p1 - p0;
+            Vec3 m = unit_or_zero(cross(e, n));
+            if (dot(m, far - p0) > 0.0) m = -m;
+            const double o0 = dot(m, p0), o1 = dot(m, p1), o2 = dot(m, far);
+            r.edge_normal[k] = m;
+            r.edge_offset[k] = std::max({o0, o1, o2}) + round;
+            // The face shortcut needs the far corner strictly behind the edge.
+            outward = outward && o2 < std::min(o0, o1);
+            skew = std::max(skew, std::fabs(dot(m, n)));
+            longest = std::max(longest, norm(e));
+            shortest = std::min(shortest, norm(e));
+        }
+        r.skew = skew + 8.0 * kEps;
+        const double twice_area = norm(cross(ab, ac));
+        const double tilt = 16.0 * kEps * norm(ab) * norm(ac) / twice_area + 4.0 * kEps;
+        const double quadratic = 64.0 * kEps * longest * longest / (twice_area * shortest);
+        const bool usable = outward && tilt < 1e-2 && std::isfinite(quadratic);
+        r.inner_margin = usable ? 2.0 * round + 4.0 * kEps * longest : inf;
+        r.tilt = tilt;
+        r.size = longest;
+        r.face_quadratic = usable ? quadratic : inf;
+        r.corner = v[0];
+    }
+}
+
+int sphere_mesh_contacts(const TriangleMesh& mesh, const std::uint32_t* candidates, int count,
+                         const Vec3& centre, double radius, MeshContact* out, int max_out) {
+    const CornerBound bound{mesh, centre, SphereMargin(centre, radius)};
+    return contacts(mesh, bound, candidates, count, centre, radius, out, max_out);
+}
+
+int sphere_mesh_contacts(const TriangleMesh& mesh, const SphereMeshBounds& bounds,
+                         const std::uint32_t* candidates, int count, const Vec3& centre,
+                         double radius, MeshContact* out, int max_out) {
+    const PrismBound bound{mesh, bounds, centre, SphereMargin(centre, radius)};
+    return contacts(mesh, bound, candidates, count, centre, radius, out, max_out);
 }
 
 }  // namespace grist::geometry

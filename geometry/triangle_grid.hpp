@@ -35,14 +35,18 @@ class TriangleGrid {
     // Appends to `out` every triangle whose closed bounding box overlaps the
     // closed box [box_lo, box_hi] (touching counts), each exactly once and in
     // ascending id order. Allocates only by growing `out`; const and
-    // re-entrant, so threads may query one grid at once.
+    // re-entrant, so threads may query one grid at once. (Each triangle is
+    // reported only by the first of its cells in the query's range, so there
+    // is nothing to de-duplicate, and nothing to sort when the cells' reports
+    // come out ascending.)
     void query(const Vec3& box_lo, const Vec3& box_hi, std::vector<std::uint32_t>& out) const;
 
     double cell_size() const { return cell_size_; }
     std::size_t occupied_cells() const { return cell_keys_.size(); }
     std::size_t references() const { return cell_triangles_.size(); }
-    const Vec3& triangle_lo(std::uint32_t t) const { return tri_lo_[t]; }
-    const Vec3& triangle_hi(std::uint32_t t) const { return tri_hi_[t]; }
+    // Closed bounding box of triangle t (componentwise min and max of its corners).
+    const Vec3& triangle_lo(std::uint32_t t) const { return boxes_[t].lo; }
+    const Vec3& triangle_hi(std::uint32_t t) const { return boxes_[t].hi; }
 
   private:
     // Cell coordinates -> linear key ix + nx (iy + ny iz).
@@ -54,16 +58,21 @@ class TriangleGrid {
     }
     // Occupied-cell index of a key, or -1.
     std::int64_t find(std::uint64_t cell_key) const;
-    void append_cell(std::size_t cell, const Vec3& box_lo, const Vec3& box_hi,
-                     std::vector<std::uint32_t>& out) const;
-
+    struct Box {
+        Vec3 lo, hi;
+    };
     double cell_size_ = 0.0;
     Vec3 origin_{};
     std::int64_t count_[3] = {1, 1, 1};
-    std::vector<Vec3> tri_lo_, tri_hi_;
-    // Occupied cells sorted by key; CSR triangle lists in ascending id.
+    std::vector<Box> boxes_;
+    // Occupied cells sorted by key; CSR triangle lists. A cell lists first
+    // the triangles whose first (lowest) cell it is, up to cell_owned_end_,
+    // then the others; each part ascending by mask, then id. The mask of a
+    // reference has bit d set when the cell is above the triangle's first
+    // cell along axis d.
     std::vector<std::uint64_t> cell_keys_;
-    std::vector<std::uint32_t> cell_begin_, cell_triangles_;
+    std::vector<std::uint32_t> cell_begin_, cell_owned_end_, cell_triangles_;
+    std::vector<std::uint8_t> cell_masks_;
     // Open-addressing table (linear probing, power-of-two size) of
     // occupied-cell index + 1 (0 = empty slot).
     std::vector<std::uint32_t> slots_;
