@@ -142,6 +142,34 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
     return {ratio, count - lo};
 }
 
+// Geometry and kinematics of particle p against a rigid wall (R* = R_i,
+// m* = m_i) along the world normal n (centre -> surface) at `overlap`: the
+// contact point sits lever_i = R_i - delta/2 along n and sees the wall's
+// velocity field plus its conveyor velocity; rolling resistance acts on the
+// rotation relative to the wall. Shared by analytic walls and meshes.
+template <class Law>
+inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32_t p, const Wall& wall,
+                                             const Vec3& n, double overlap) {
+    const double r = P.radius[p];
+    ContactGeometry g;
+    g.normal = n;
+    g.overlap = overlap;
+    g.lever_i = r - 0.5 * overlap;
+    g.lever_j = 0.0;
+    const Vec3 contact_point = P.position[p] + g.lever_i * n;
+    g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], n) -
+                         wall.contact_velocity_at(contact_point, n);
+    g.r_eff = r;
+    g.m_eff = P.mass[p];
+    g.radius_i = r;
+    g.radius_j = 0.0;
+    g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
+    g.spin_j = Vec3{};
+    if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
+    if constexpr (Law::adhesive) g.mass_min = P.mass[p];
+    return g;
+}
+
 // Particle-wall batch [begin, end). The wall is rigid (R* = R_i, m* = m_i)
 // and moves with its prescribed velocity field.
 template <class Law>
@@ -169,25 +197,9 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
             W.overlap[k] = 0.0;
             continue;
         }
-        ContactGeometry g;
-        g.normal = fd.normal;
-        g.overlap = overlap;
-        g.lever_i = r - 0.5 * overlap;
-        g.lever_j = 0.0;
-        const Vec3 contact_point = x + g.lever_i * fd.normal;
-        g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], fd.normal) -
-                             wall.contact_velocity_at(contact_point, fd.normal);
-        g.r_eff = r;
-        g.m_eff = P.mass[p];
-        g.radius_i = r;
-        g.radius_j = 0.0;
-        // Rolling resistance acts on the rotation relative to the wall.
-        g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
-        g.spin_j = Vec3{};
+        const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, fd.normal, overlap);
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[k - W.linear_base];
-        if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
-        if constexpr (Law::adhesive) g.mass_min = P.mass[p];
         NormalState local_state;
         Vec3 local_rolling;
         const StateRefs st =
@@ -266,22 +278,8 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
                 if constexpr (Law::has_normal_state) state = old_state[best];
                 if constexpr (Law::has_rolling_state) rolling = old_rolling[best];
             }
-            ContactGeometry g;
-            g.normal = n;
-            g.overlap = r - found[c].distance;
-            g.lever_i = r - 0.5 * g.overlap;
-            g.lever_j = 0.0;
+            const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, n, r - found[c].distance);
             const Vec3 contact_point = x + g.lever_i * n;
-            g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], n) -
-                                 wall.contact_velocity_at(contact_point, n);
-            g.r_eff = r;
-            g.m_eff = P.mass[p];
-            g.radius_i = r;
-            g.radius_j = 0.0;
-            g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
-            g.spin_j = Vec3{};
-            if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
-            if constexpr (Law::adhesive) g.mass_min = P.mass[p];
             const ContactResult res = Law::apply(pp, g, dt, lin, xi, state, rolling);
             if constexpr (Law::has_normal_state) M.normal_state[ns0 + c] = state;
             if constexpr (Law::has_rolling_state) M.rolling_spring[rs0 + c] = rolling;
