@@ -4,7 +4,7 @@
 // mesh_batch): at a neighbour rebuild, TriangleGrid::query over the centre
 // +- (r + skin) and a closest_feature filter to r + skin ("gather"; "query"
 // alone); every step, sphere_mesh_contacts on those candidates with
-// max_out 4 ("contacts"; "contacts+bounds" with SphereMeshBounds).
+// max_out 4 ("contacts").
 //
 //   box       scenes/catalogue/meshes/tiled_box.stl (inward, 4800 triangles of
 //             5 mm), r = 1.5 mm, skin 0.75 mm (the dense-bed beads), centres
@@ -22,9 +22,8 @@
 // like the engine's spatially sorted particles. Each timing is one pass over
 // all centres, repeated (--reps, default 15) in interleaved order; the
 // program prints min and median ns per call, the contacts found by kind, and
-// FNV-1a checksums of every output byte per form of the call, so two builds
-// can be compared for bitwise-equal results (the exit status is 1 when the
-// two forms of sphere_mesh_contacts disagree).
+// FNV-1a checksums of every output byte of each kind of call, so two builds
+// can be compared for bitwise-equal results.
 //
 //   build/bench/mesh_micro [--reps N] [--queries N] [--only box|bed|impeller|plane]
 #include <algorithm>
@@ -76,7 +75,6 @@ struct Case {
     std::string name;
     TriangleMesh mesh;
     TriangleGrid grid;
-    SphereMeshBounds bounds;
     double radius, skin;
     double near_lo, near_hi;  // centres at a distance in [near_lo, near_hi) from the surface
     std::vector<Vec3> centre;
@@ -122,7 +120,8 @@ void add_centres(Case& k, int queries, std::uint64_t seed, bool require_front) {
     std::vector<std::uint32_t> cand;
     while (static_cast<int>(k.centre.size()) < queries) {
         Vec3 c;
-        for (int a = 0; a < 3; ++a) c[a] = rng.uniform(rep.bounds_lo[a] - reach, rep.bounds_hi[a] + reach);
+        for (int a = 0; a < 3; ++a)
+            c[a] = rng.uniform(rep.bounds_lo[a] - reach, rep.bounds_hi[a] + reach);
         if (k.name == "box" || k.name == "bed") {
             // Inside, near a wall: pull one coordinate to the wanted distance from its wall.
             const int axis = static_cast<int>(rng.next() % 3);
@@ -145,7 +144,8 @@ void add_centres(Case& k, int queries, std::uint64_t seed, bool require_front) {
     auto cell = [&](const Vec3& c) {
         std::uint64_t key = 0;
         for (int a = 2; a >= 0; --a)
-            key = key * 4096 + static_cast<std::uint64_t>((c[a] - rep.bounds_lo[a] + reach) / (2 * reach));
+            key = key * 4096 +
+                  static_cast<std::uint64_t>((c[a] - rep.bounds_lo[a] + reach) / (2 * reach));
         return key;
     };
     std::stable_sort(k.centre.begin(), k.centre.end(),
@@ -176,7 +176,8 @@ using Clock = std::chrono::steady_clock;
 struct Timings {
     std::vector<double> ns;
     void add(Clock::duration d, std::size_t calls) {
-        ns.push_back(std::chrono::duration<double, std::nano>(d).count() / static_cast<double>(calls));
+        ns.push_back(std::chrono::duration<double, std::nano>(d).count() /
+                     static_cast<double>(calls));
     }
     double min() const { return *std::min_element(ns.begin(), ns.end()); }
     double median() const {
@@ -188,7 +189,6 @@ struct Timings {
 };
 
 volatile std::uint64_t g_sink;
-bool g_failed = false;
 
 void add_contacts(Fnv& sum, int n, const MeshContact* out) {
     sum.value(n);
@@ -205,8 +205,8 @@ void add_contacts(Fnv& sum, int n, const MeshContact* out) {
 }
 
 // The calls timed, in the order of each round.
-enum Timed { kContacts, kContactsBounds, kGather, kQuery, kTimed };
-const char* const kTimedName[kTimed] = {"contacts", "contacts+bounds", "gather", "query"};
+enum Timed { kContacts, kGather, kQuery, kTimed };
+const char* const kTimedName[kTimed] = {"contacts", "gather", "query"};
 
 // Not inlined: a profiler can then count this function alone (callgrind
 // --toggle-collect), without the set-up.
@@ -223,13 +223,11 @@ const char* const kTimedName[kTimed] = {"contacts", "contacts+bounds", "gather",
     std::vector<std::uint32_t> buf;
     for (std::size_t q = 0; q < nq; ++q) {
         MeshContact out[4];
-        int n = sphere_mesh_contacts(k.mesh, cand(q), cand_count(q), k.centre[q], k.radius, out, 4);
+        const int n =
+            sphere_mesh_contacts(k.mesh, cand(q), cand_count(q), k.centre[q], k.radius, out, 4);
         add_contacts(sum[kContacts], n, out);
         touching += n > 0;
         for (int i = 0; i < n; ++i) ++by_kind[static_cast<int>(out[i].kind)];
-        n = sphere_mesh_contacts(k.mesh, k.bounds, cand(q), cand_count(q), k.centre[q], k.radius, out,
-                                 4);
-        add_contacts(sum[kContactsBounds], n, out);
         gather(k, k.centre[q], buf);
         sum[kGather].value(buf.size());
         sum[kGather].bytes(buf.data(), buf.size() * sizeof(std::uint32_t));
@@ -250,10 +248,6 @@ const char* const kTimedName[kTimed] = {"contacts", "contacts+bounds", "gather",
                         sink += static_cast<std::uint64_t>(sphere_mesh_contacts(
                             k.mesh, cand(q), cand_count(q), k.centre[q], k.radius, out, 4));
                         break;
-                    case kContactsBounds:
-                        sink += static_cast<std::uint64_t>(sphere_mesh_contacts(
-                            k.mesh, k.bounds, cand(q), cand_count(q), k.centre[q], k.radius, out, 4));
-                        break;
                     case kGather:
                         gather(k, k.centre[q], buf);
                         sink += buf.size();
@@ -268,18 +262,16 @@ const char* const kTimedName[kTimed] = {"contacts", "contacts+bounds", "gather",
         }
         g_sink = sink;
     }
-    std::printf("%-9s %6zu triangles, cell %.2f mm, %zu centres, %.1f candidates/centre, "
-                "%.0f%% touching, contacts face/edge/vertex %d/%d/%d\n",
-                k.name.c_str(), k.mesh.triangle_count(), 1e3 * k.grid.cell_size(), nq,
-                static_cast<double>(k.candidates.size()) / static_cast<double>(nq),
-                100.0 * touching / static_cast<double>(nq), by_kind[0], by_kind[1], by_kind[2]);
+    std::printf(
+        "%-9s %6zu triangles, cell %.2f mm, %zu centres, %.1f candidates/centre, "
+        "%.0f%% touching, contacts face/edge/vertex %d/%d/%d\n",
+        k.name.c_str(), k.mesh.triangle_count(), 1e3 * k.grid.cell_size(), nq,
+        static_cast<double>(k.candidates.size()) / static_cast<double>(nq),
+        100.0 * touching / static_cast<double>(nq), by_kind[0], by_kind[1], by_kind[2]);
     for (int what = 0; what < kTimed; ++what)
         std::printf("  %-14s ns/call min %8.1f median %8.1f   checksum %016llx\n", kTimedName[what],
                     timing[what].min(), timing[what].median(),
                     static_cast<unsigned long long>(sum[what].h));
-    const bool same = sum[kContacts].h == sum[kContactsBounds].h;
-    std::printf("  with SphereMeshBounds: %s\n", same ? "bitwise the same contacts" : "CONTACTS DIFFER");
-    if (!same) g_failed = true;
 }
 
 }  // namespace
@@ -289,25 +281,27 @@ int main(int argc, char** argv) {
     std::string only;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-        else if (a == "--queries" && i + 1 < argc) queries = std::max(1, std::atoi(argv[++i]));
-        else if (a == "--only" && i + 1 < argc) only = argv[++i];
+        if (a == "--reps" && i + 1 < argc)
+            reps = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--queries" && i + 1 < argc)
+            queries = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--only" && i + 1 < argc)
+            only = argv[++i];
         else {
-            std::fprintf(stderr,
-                         "usage: mesh_micro [--reps N] [--queries N] [--only box|bed|impeller|plane]\n");
+            std::fprintf(
+                stderr,
+                "usage: mesh_micro [--reps N] [--queries N] [--only box|bed|impeller|plane]\n");
             return 2;
         }
     }
     const std::string meshes = std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/meshes/";
-    // Case holds the mesh, its grid and bounds (built from it first) and the
-    // centres: radius, skin, distance range from the surface, seed.
+    // A case: the mesh, its grid (built from it first) and the centres
+    // (radius, skin, distance range from the surface, seed).
     auto make = [&](const std::string& name, TriangleMesh mesh, double r, double skin,
                     double near_lo, double near_hi, std::uint64_t seed, bool require_front) {
         TriangleGrid grid(mesh);
-        SphereMeshBounds bounds(mesh);
-        auto k = std::make_unique<Case>(Case{name, std::move(mesh), std::move(grid),
-                                             std::move(bounds), r, skin, near_lo, near_hi,
-                                             {}, {0}, {}});
+        auto k = std::make_unique<Case>(
+            Case{name, std::move(mesh), std::move(grid), r, skin, near_lo, near_hi, {}, {0}, {}});
         add_centres(*k, queries, seed, require_front);
         return k;
     };
@@ -327,5 +321,5 @@ int main(int argc, char** argv) {
         cases.push_back(make("plane", tiled_plane(200, 0.5e-3), bead, bead_skin, 0.8 * bead,
                              bead + bead_skin, 3, false));
     for (const auto& k : cases) run(*k, reps);
-    return g_failed ? 1 : 0;
+    return 0;
 }

@@ -5,24 +5,20 @@
 // around an edge or vertex for each decision about it; the shortcuts below
 // make it cheaper without changing a bit (tests/test_mesh.cpp
 // ShortcutsChangeNoBit holds the direct rule and compares):
-// - a candidate whose distance is surely >= the radius (a lower bound with a
-//   round-off margin) is dropped before the classification, or during it
-//   before an edge point or a square root is computed;
-// - with SphereMeshBounds, the bound is tighter (the triangle's prism: its
-//   plane slab and the half-spaces through its edges) and a centre that
-//   projects well inside the triangle gets its face result without the
-//   classification, where it is provably the one Ericson's test gives;
+// - a candidate whose distance is surely >= the radius is dropped before the
+//   classification (plane bound) or during it (cutoffs), before its edge
+//   point or square root is computed;
 // - the candidates closer than the radius ("hits", few) are kept with their
 //   evaluations, and the decisions about an edge or vertex look the faces
 //   around it up there instead of re-evaluating them (a face on an edge or
 //   at a vertex closer than the radius is itself closer than the radius, so
 //   it is a hit; one that is not found is evaluated as before);
-// - region tests skip the square root when the sign already decides.
+// - region tests skip the square root when the sign already decides;
+// - one contact (the common case) skips the merge.
 #include "sphere_mesh.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace grist::geometry {
 namespace {
@@ -122,8 +118,8 @@ bool classify(const TriangleMesh& mesh, std::uint32_t triangle, const Vec3& a, c
     return true;
 }
 
-ClosestFeature closest_feature_of(const TriangleMesh& mesh, std::uint32_t triangle,
-                                  const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p) {
+ClosestFeature closest_feature_of(const TriangleMesh& mesh, std::uint32_t triangle, const Vec3& a,
+                                  const Vec3& b, const Vec3& c, const Vec3& p) {
     ClosestFeature f;
     classify<false>(mesh, triangle, a, b, c, p, Cutoff{}, f);
     return f;
@@ -131,9 +127,8 @@ ClosestFeature closest_feature_of(const TriangleMesh& mesh, std::uint32_t triang
 
 // A triangle's evaluation: its closest feature and the contact distance the
 // rest of the file uses for it, |signed plane distance| for a face, |c - q|
-// otherwise. Made by classify() and finish() only (or, for a face result
-// proven so, by the same expressions), so every decision about a triangle
-// sees the same numbers.
+// otherwise. Made by classify() and finish() only, so every decision about a
+// triangle sees the same numbers.
 struct Evaluation {
     ClosestFeature feature;
     double distance;
@@ -157,71 +152,45 @@ bool evaluate_within(const TriangleMesh& mesh, std::uint32_t t, const Vec3& a, c
     return true;
 }
 
-// Candidates that cannot touch. A candidate is dropped before (or during) the
-// closest-feature classification when a lower bound on the distance its
-// evaluation would give exceeds the radius by a margin for round-off, so
-// that the evaluation would surely give distance >= radius (and the
-// candidate be dropped then).
+// Candidates that cannot touch. A candidate is dropped before the closest-
+// feature classification when a lower bound on the distance its evaluation
+// would give exceeds the radius by a margin for round-off, so that the
+// evaluation would surely give distance >= radius (and the candidate be
+// dropped then).
 //
 // Bound. With h(x) = n . (x - v0) for the stored unit normal n, and misfit
 // H = max(|h(v1)|, |h(v2)|) (0 up to round-off for a well-shaped triangle),
-// every point q of the triangle has |h(q)| <= H, so |p - q| >= |h(p)| - H: the
-// plane bound, which also bounds the evaluation's face distance |h(p)|.
-// Any convex set C holding the triangle gives dist(p, C) <= |p - q|; for a
-// face result (the projection of p inside the triangle), |h(p)| >=
-// cos(theta) dist(p, triangle) - H, theta being the stored normal's angle to
-// the exact one (below 6e-4 rad for the least well-shaped triangle a mesh
-// keeps, mesh.cpp kDegenerateAreaRatio, so cos(theta) > 1 - 2e-7; 1 - 1e-6 is
-// used). So
-//     distance >= max(|h(p)|, (1 - 1e-6) dist(p, C)) - H - round-off,
-// with C the triangle's prism (SphereMeshBounds). Without SphereMeshBounds,
-// the plane bound alone, then the classification's Cutoff: a vertex or edge
-// result is dropped before its point and square root are computed.
-// Round-off: every quantity here and in the evaluation is within a few ulps of
-// the coordinates involved; the margin is kBoundRoundoff (about 1e4 ulps)
-// times their magnitudes (|p|_1 per sphere, the corners' share per triangle)
-// plus the radius. Candidates within the margin of the radius take the full
-// path, which decides exactly.
+// every point q of the triangle has |h(q)| <= H, so |p - q| >= |h(p)| - H;
+// that also bounds the evaluation's face distance |h(p)| itself. So
+//     distance >= |h(p)| - H - round-off.
+// Round-off: every quantity here and in the evaluation is within a few ulps
+// of the coordinates involved; the margin is kBoundRoundoff (about 1e4 ulps)
+// times their magnitudes (|p|_1 + 2 |v0|_1 + |v1 - v0|_1 + |v2 - v0|_1) plus
+// the radius. Candidates within the margin of the radius take the full path,
+// which decides exactly. The plane settles every candidate of a sphere that
+// does not touch a flat wall; the classification's cutoffs (Cutoff) most of
+// the others.
 constexpr double kBoundRoundoff = 1e-12;
-constexpr double kCos2 = (1.0 - 1e-6) * (1.0 - 1e-6);
 constexpr double kEps = 0x1p-53;  // unit round-off of double
-
-// Branch-free (which bound applies, and on which axes or edges there is a
-// gap, varies from candidate to candidate): max(x, 0) as (x + |x|) / 2, exact
-// in binary floating point (compilers turn x > 0 ? x : 0 into a branch).
-inline double max0(double x) {
-    return 0.5 * (x + std::fabs(x));
-}
 
 inline double l1(const Vec3& v) {
     return std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z);
 }
 
-// The per-sphere parts of the margin.
-struct SphereMargin {
-    double round;  // kBoundRoundoff |p|_1
-    double need;   // radius + round + kBoundRoundoff radius
-    double vertex2;  // Cutoff::vertex2
-    SphereMargin(const Vec3& p, double radius)
-        : round(kBoundRoundoff * l1(p)),
-          need(radius + round + kBoundRoundoff * radius),
-          vertex2(radius * radius * (1.0 + 4.0 * kEps)) {}
-};
-
-// The bound from the corners: the plane, then the classification with its
-// cutoffs (sphere_mesh_contacts without SphereMeshBounds).
-struct CornerBound {
+// True when triangle t surely has distance >= radius from p; otherwise its
+// evaluation goes to ev.
+struct Bound {
     const TriangleMesh& mesh;
     const Vec3& p;
-    SphereMargin margin;
+    double need;     // radius + kBoundRoundoff (|p|_1 + radius)
+    double vertex2;  // Cutoff::vertex2
 
-    // Starts loading what skip_or_evaluate(t) reads first.
-    void prefetch(std::uint32_t t) const {
-        __builtin_prefetch(&mesh.triangle(t));
-        __builtin_prefetch(&mesh.normal(t));
-    }
+    Bound(const TriangleMesh& m, const Vec3& centre, double radius)
+        : mesh(m),
+          p(centre),
+          need(radius + kBoundRoundoff * (l1(centre) + radius)),
+          vertex2(radius * radius * (1.0 + 4.0 * kEps)) {}
 
-    // True when triangle t surely has distance >= radius; otherwise fills ev.
     bool skip_or_evaluate(std::uint32_t t, Evaluation& ev) const {
         const auto& tri = mesh.triangle(t);
         const Vec3& a = mesh.vertex(tri[0]);
@@ -230,83 +199,9 @@ struct CornerBound {
         const Vec3& n = mesh.normal(t);
         const Vec3 ab = b - a, ac = c - a;
         const double misfit = std::max(std::fabs(dot(ab, n)), std::fabs(dot(ac, n)));
-        const double need = margin.need + misfit + kBoundRoundoff * (2.0 * l1(a) + l1(ab) + l1(ac));
-        const double height = std::fabs(dot(p - a, n));
-        // The plane settles every candidate of a sphere that does not touch
-        // a flat wall; the classification's cutoffs most of the others.
-        if (height > need) return true;
-        return !evaluate_within(mesh, t, a, b, c, p, Cutoff{margin.vertex2, need}, ev);
-    }
-};
-
-// The bound from SphereMeshBounds: the prism, and the face shortcut.
-//
-// Prism. The triangle lies in the slab |n . x - offset| <= slack and in each
-// half-space m_k . x <= o_k (SphereMeshBounds::Triangle). With u the slab's
-// violation by p and v the largest half-space violation, both lowered by the
-// round-off of evaluating them at p, dist(p, prism)^2 >= (u^2 + v^2)(1 - s)
-// for unit normals whose dot products are at most s (the skew, ~1e-16): the
-// distance to two half-spaces whose normals make an angle of cosine c is at
-// least sqrt(u^2 + v^2 - 2|c| u v).
-//
-// Face shortcut. Ericson's test in double precision reaches its interior
-// (face) branch when the exact projection of p lies inside the triangle,
-// deeper than s from every edge line, with s > 28 eps (L P)^2 / (2A e_min)
-// and s^2 > 14 eps L P (L, e_min the longest and shortest edge, 2A twice the
-// area, P = L + |h(p)| >= |p - corner|): its quantities d1..d6 are within
-// 6 eps L P of exact and va, vb, vc within 28 eps (L P)^2; exactly, vc =
-// s_ab 2A |ab| (s_ab the projection's depth inside edge ab; likewise va, vb),
-// and of each corner's two region tests one quantity is at least s^2 (e.g.
-// u_b d1 + u_c d2 = |proj(p) - a|^2 with barycentric weights summing to at
-// most 1), so every region test fails. (64 and 32 are used for 28 and 14.)
-// The depth inside edge k is at least -(m_k . p - o_k) - theta |h| -
-// round-off, theta bounding the stored normal's tilt (m_k is normal to it,
-// not to the exact plane); SphereMeshBounds keeps theta, L, the factor
-// 64 eps L^2 / (2A e_min) and the triangle's round-off. The face result is
-// then computed with the evaluation's own expressions, so its bits are the
-// same.
-struct PrismBound {
-    const TriangleMesh& mesh;
-    const SphereMeshBounds& bounds;
-    const Vec3& p;
-    SphereMargin margin;
-
-    void prefetch(std::uint32_t t) const {
-        const char* at = reinterpret_cast<const char*>(&bounds.triangle(t));
-        for (std::size_t k = 0; k < sizeof(SphereMeshBounds::Triangle); k += 64)
-            __builtin_prefetch(at + k);
-    }
-
-    bool skip_or_evaluate(std::uint32_t t, Evaluation& ev) const {
-        const SphereMeshBounds::Triangle& b = bounds.triangle(t);
-        const double height = std::fabs(dot(b.normal, p) - b.offset);
-        const double need = margin.need + b.slack;
-        const double v0 = dot(b.edge_normal[0], p) - b.edge_offset[0];
-        const double v1 = dot(b.edge_normal[1], p) - b.edge_offset[1];
-        const double v2 = dot(b.edge_normal[2], p) - b.edge_offset[2];
-        const double v = std::max(std::max(v0, v1), v2);
-        const double out = max0(v - margin.round);
-        const double u = max0(height - b.slack - margin.round);
-        const bool beyond =
-            (height > need) | (kCos2 * (1.0 - b.skew) * (u * u + out * out) > need * need);
-        if (beyond) return true;
-        const double depth = -(v + b.inner_margin + b.tilt * height + 2.0 * margin.round);
-        const double reach = b.size + height;  // P
-        if (depth > b.face_quadratic * reach * reach && depth * depth > 32.0 * kEps * b.size * reach) {
-            // classify()'s face result and finish(), term by term (b.corner and
-            // b.normal are copies of corner 0 and mesh.normal(t)).
-            const Vec3& a = b.corner;
-            const Vec3& n = b.normal;
-            const Vec3 ap = p - a;
-            const double h = dot(ap, n);
-            ev.feature = {p - h * n, h * h, FeatureKind::Face, t};
-            ev.plane_height = dot(p - a, n);
-            ev.distance = std::fabs(ev.plane_height);
-            return false;
-        }
-        const auto& tri = mesh.triangle(t);
-        return !evaluate_within(mesh, t, b.corner, mesh.vertex(tri[1]), mesh.vertex(tri[2]), p,
-                                Cutoff{margin.vertex2, need}, ev);
+        const double need_t = need + misfit + kBoundRoundoff * (2.0 * l1(a) + l1(ab) + l1(ac));
+        if (std::fabs(dot(p - a, n)) > need_t) return true;
+        return !evaluate_within(mesh, t, a, b, c, p, Cutoff{vertex2, need_t}, ev);
     }
 };
 
@@ -321,7 +216,6 @@ struct Hit {
 // otherwise (not a candidate, or a candidate at >= radius) its evaluation,
 // or the knowledge that its distance is >= radius. Callers read the
 // evaluation only when the triangle is closer than the radius.
-template <class Bound>
 struct HitTable {
     const Bound& bound;
     double radius;
@@ -390,8 +284,7 @@ bool in_vertex_region(const TriangleMesh& mesh, std::uint32_t v, const Vec3& c, 
 // Edge contact of triangle t on edge e: emitted by t only if the centre is in
 // the edge's region, no face on e has a face contact, and t is the smallest
 // face on e reporting e.
-template <class Table>
-bool keep_edge(const Table& hits, std::uint32_t t, std::uint32_t e, const Vec3& q,
+bool keep_edge(const HitTable& hits, std::uint32_t t, std::uint32_t e, const Vec3& q,
                double slack) {
     const TriangleMesh& mesh = hits.mesh();
     // The region test first: it is cheap and rejects most edge hits.
@@ -402,7 +295,8 @@ bool keep_edge(const Table& hits, std::uint32_t t, std::uint32_t e, const Vec3& 
         const Evaluation* ev = nullptr;
         if (!hits.closer(f, ev, scratch)) continue;
         if (ev->feature.kind == FeatureKind::Face) return false;
-        if (ev->feature.kind == FeatureKind::Edge && ev->feature.feature == e && f < t) return false;
+        if (ev->feature.kind == FeatureKind::Edge && ev->feature.feature == e && f < t)
+            return false;
     }
     return true;
 }
@@ -412,8 +306,7 @@ bool keep_edge(const Table& hits, std::uint32_t t, std::uint32_t e, const Vec3& 
 // its region, since the first pass found no face contact at v. (The direct
 // rule tests the faces at v in two sweeps; any failed test rejects, so one
 // sweep decides the same. t itself reports v, not an edge.)
-template <class Table>
-bool keep_vertex(const Table& hits, std::uint32_t t, std::uint32_t v, double slack) {
+bool keep_vertex(const HitTable& hits, std::uint32_t t, std::uint32_t v, double slack) {
     const TriangleMesh& mesh = hits.mesh();
     if (!in_vertex_region(mesh, v, hits.centre(), slack)) return false;
     Evaluation scratch;
@@ -465,11 +358,19 @@ bool deeper(const MeshContact& a, const MeshContact& b) {
     return output_order(a, b);
 }
 
+}  // namespace
 
-template <class Bound>
-int contacts(const TriangleMesh& mesh, const Bound& bound, const std::uint32_t* candidates,
-             int count, const Vec3& centre, double radius, MeshContact* out, int max_out) {
+ClosestFeature closest_feature(const TriangleMesh& mesh, std::uint32_t triangle,
+                               const Vec3& centre) {
+    const auto& tri = mesh.triangle(triangle);
+    return closest_feature_of(mesh, triangle, mesh.vertex(tri[0]), mesh.vertex(tri[1]),
+                              mesh.vertex(tri[2]), centre);
+}
+
+int sphere_mesh_contacts(const TriangleMesh& mesh, const std::uint32_t* candidates, int count,
+                         const Vec3& centre, double radius, MeshContact* out, int max_out) {
     if (max_out <= 0 || !(radius > 0.0)) return 0;
+    const Bound bound(mesh, centre, radius);
     const double slack = kRelativeSlack * radius;
     // Uninitialised scratch (Vec3's member initialisers would zero 4.6 kB per
     // call, most calls finding nothing).
@@ -488,7 +389,7 @@ int contacts(const TriangleMesh& mesh, const Bound& bound, const std::uint32_t* 
     // Keeps or drops the hits [0, nh) in candidate order, the direct rule's
     // order (the pass below collects up to kHitCapacity at a time).
     auto decide = [&](int nh) {
-        const HitTable<Bound> table{bound, radius, hit, nh};
+        const HitTable table{bound, radius, hit, nh};
         for (int i = 0; i < nh; ++i) {
             const std::uint32_t t = hit[i].triangle;
             const Evaluation& ev = hit[i].ev;
@@ -509,9 +410,6 @@ int contacts(const TriangleMesh& mesh, const Bound& bound, const std::uint32_t* 
             }
         }
     };
-    // The candidates' data come from all over memory: ask for all of it
-    // first, so that the loads overlap.
-    for (int i = 0; i < count; ++i) bound.prefetch(candidates[i]);
     int nh = 0;
     for (int i = 0; i < count; ++i) {
         const std::uint32_t t = candidates[i];
@@ -558,74 +456,6 @@ int contacts(const TriangleMesh& mesh, const Bound& bound, const std::uint32_t* 
     std::sort(found, found + kept, output_order);
     std::copy(found, found + kept, out);
     return kept;
-}
-
-}  // namespace
-
-ClosestFeature closest_feature(const TriangleMesh& mesh, std::uint32_t triangle,
-                               const Vec3& centre) {
-    const auto& tri = mesh.triangle(triangle);
-    return closest_feature_of(mesh, triangle, mesh.vertex(tri[0]), mesh.vertex(tri[1]),
-                              mesh.vertex(tri[2]), centre);
-}
-
-SphereMeshBounds::SphereMeshBounds(const TriangleMesh& mesh) : triangles_(mesh.triangle_count()) {
-    const double inf = std::numeric_limits<double>::infinity();
-    for (std::uint32_t t = 0; t < mesh.triangle_count(); ++t) {
-        const auto& tri = mesh.triangle(t);
-        const Vec3 v[3] = {mesh.vertex(tri[0]), mesh.vertex(tri[1]), mesh.vertex(tri[2])};
-        const Vec3& n = mesh.normal(t);
-        Triangle& r = triangles_[t];
-        r.normal = n;
-        r.offset = dot(n, v[0]);
-        const Vec3 ab = v[1] - v[0], ac = v[2] - v[0];
-        const double misfit = std::max(std::fabs(dot(ab, n)), std::fabs(dot(ac, n)));
-        r.slack = misfit + kBoundRoundoff * (2.0 * l1(v[0]) + l1(ab) + l1(ac));
-        // Edge k joins corners k and k + 1; its half-space holds all three
-        // corners (the largest of their offsets) whichever way m_k points.
-        const double round = kBoundRoundoff * std::max({l1(v[0]), l1(v[1]), l1(v[2])});
-        double skew = 0.0, longest = 0.0, shortest = inf;
-        bool outward = true;
-        for (int k = 0; k < 3; ++k) {
-            const Vec3& p0 = v[k];
-            const Vec3& p1 = v[(k + 1) % 3];
-            const Vec3& far = v[(k + 2) % 3];
-            const Vec3 e = p1 - p0;
-            Vec3 m = unit_or_zero(cross(e, n));
-            if (dot(m, far - p0) > 0.0) m = -m;
-            const double o0 = dot(m, p0), o1 = dot(m, p1), o2 = dot(m, far);
-            r.edge_normal[k] = m;
-            r.edge_offset[k] = std::max({o0, o1, o2}) + round;
-            // The face shortcut needs the far corner strictly behind the edge.
-            outward = outward && o2 < std::min(o0, o1);
-            skew = std::max(skew, std::fabs(dot(m, n)));
-            longest = std::max(longest, norm(e));
-            shortest = std::min(shortest, norm(e));
-        }
-        r.skew = skew + 8.0 * kEps;
-        const double twice_area = norm(cross(ab, ac));
-        const double tilt = 16.0 * kEps * norm(ab) * norm(ac) / twice_area + 4.0 * kEps;
-        const double quadratic = 64.0 * kEps * longest * longest / (twice_area * shortest);
-        const bool usable = outward && tilt < 1e-2 && std::isfinite(quadratic);
-        r.inner_margin = usable ? 2.0 * round + 4.0 * kEps * longest : inf;
-        r.tilt = tilt;
-        r.size = longest;
-        r.face_quadratic = usable ? quadratic : inf;
-        r.corner = v[0];
-    }
-}
-
-int sphere_mesh_contacts(const TriangleMesh& mesh, const std::uint32_t* candidates, int count,
-                         const Vec3& centre, double radius, MeshContact* out, int max_out) {
-    const CornerBound bound{mesh, centre, SphereMargin(centre, radius)};
-    return contacts(mesh, bound, candidates, count, centre, radius, out, max_out);
-}
-
-int sphere_mesh_contacts(const TriangleMesh& mesh, const SphereMeshBounds& bounds,
-                         const std::uint32_t* candidates, int count, const Vec3& centre,
-                         double radius, MeshContact* out, int max_out) {
-    const PrismBound bound{mesh, bounds, centre, SphereMargin(centre, radius)};
-    return contacts(mesh, bound, candidates, count, centre, radius, out, max_out);
 }
 
 }  // namespace grist::geometry

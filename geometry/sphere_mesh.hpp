@@ -47,7 +47,6 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include "mesh.hpp"
 
@@ -111,52 +110,11 @@ inline constexpr double kRelativeSlack = 1e-9;
 // so they are always among them. No allocation; re-entrant.
 //
 // Cost: candidates that surely cannot touch (a lower bound on their distance
-// from their plane and bounding box exceeds the radius by a round-off
-// margin) are dropped before the closest-feature classification, and the
-// decisions about an edge or vertex reuse the evaluations of the triangles
-// around it; the contacts are bitwise those of classifying every candidate
-// and re-evaluating every neighbour.
+// exceeds the radius by a round-off margin) are dropped before or during the
+// closest-feature classification, and the decisions about an edge or vertex
+// reuse the evaluations of the triangles around it; the contacts are bitwise
+// those of classifying every candidate and re-evaluating every neighbour.
 int sphere_mesh_contacts(const TriangleMesh& mesh, const std::uint32_t* candidates, int count,
                          const Vec3& centre, double radius, MeshContact* out, int max_out);
-
-// Per-triangle data of a mesh that makes sphere_mesh_contacts cheaper, built
-// once (about 200 bytes per triangle; meshes are rigid, so it never changes):
-// for each triangle, a prism holding it (a slab about its plane and the
-// half-spaces through its edges, with round-off allowances) and the margins
-// of the face shortcut (sphere_mesh.cpp). Read-only after construction, so
-// threads may share one.
-class SphereMeshBounds {
-  public:
-    explicit SphereMeshBounds(const TriangleMesh& mesh);
-
-    struct Triangle {
-        Vec3 normal;    // the mesh's stored unit normal
-        double offset;  // normal . corner 0
-        double slack;   // |normal . x - offset| <= slack on the triangle, with round-off
-        Vec3 edge_normal[3];    // unit, outward, normal to edge k and to `normal`
-        double edge_offset[3];  // edge_normal[k] . x <= edge_offset[k] on the triangle
-        double skew;            // >= |edge_normal[k] . normal|
-        // The face shortcut (sphere_mesh.cpp): round-off of the depth inside
-        // the edge half-spaces, a bound on the stored normal's angle to the
-        // exact one (rad), the longest edge, and 64 eps L^2 / (2A e_min);
-        // infinite margins where the shortcut is not used.
-        double inner_margin;
-        double tilt;
-        double size;
-        double face_quadratic;
-        Vec3 corner;  // corner 0
-    };
-    const Triangle& triangle(std::uint32_t t) const { return triangles_[t]; }
-    std::size_t size() const { return triangles_.size(); }
-
-  private:
-    std::vector<Triangle> triangles_;
-};
-
-// The same contacts, bitwise, using `bounds` (built from this mesh): the
-// cheaper form for a caller that keeps a SphereMeshBounds per mesh.
-int sphere_mesh_contacts(const TriangleMesh& mesh, const SphereMeshBounds& bounds,
-                         const std::uint32_t* candidates, int count, const Vec3& centre,
-                         double radius, MeshContact* out, int max_out);
 
 }  // namespace grist::geometry

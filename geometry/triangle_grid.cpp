@@ -181,7 +181,7 @@ void TriangleGrid::query(const Vec3& box_lo, const Vec3& box_hi,
             out.push_back(t);
         }
     };
-    auto low_mask = [&](const std::int64_t (&at)[3]) {
+    auto low_mask = [&](const std::int64_t(&at)[3]) {
         return static_cast<unsigned>((at[0] == a[0]) | (at[1] == a[1]) << 1 | (at[2] == a[2]) << 2);
     };
     if (range_cells > static_cast<double>(cell_keys_.size())) {

@@ -13,9 +13,8 @@
 //   fans too), a concave corner one contact per face, a convex edge or
 //   corner one edge or vertex contact, all against the analytic distance and
 //   normal to 1e-9 relative;
-// - the shortcuts of sphere_mesh_contacts (distance bounds, reused
-//   evaluations, the grid's precomputed bounds) change no output bit against
-//   the direct rule;
+// - the shortcuts of sphere_mesh_contacts (distance bounds and cutoffs,
+//   reused evaluations) change no output bit against the direct rule;
 // - the catalogue meshes written by scripts/make_meshes are what they claim.
 #include <gtest/gtest.h>
 
@@ -1094,17 +1093,18 @@ bool same_bits(double a, double b) {
 }
 
 // The shortcuts of sphere_mesh_contacts (a candidate dropped when a bound on
-// its distance from its plane and bounding box exceeds the radius; the
-// evaluations of the closer triangles reused by the edge and vertex
-// decisions; with SphereMeshBounds, the prism bound and the face result
-// without the classification)
-// change no bit: against the direct rule, the same contacts in the same
-// order, every double bitwise equal, for both forms. Spheres are placed near
-// random triangles of the catalogue meshes, of tiled squares, of a fan of
+// its distance from its plane exceeds the radius, or when its classification
+// finds a vertex or an edge line beyond it; the evaluations of the closer
+// triangles reused by the edge and vertex decisions; the merge skipped for
+// one contact) change no bit: against the direct rule, the same contacts in
+// the same order, every double bitwise equal. Spheres are placed near
+// random triangles of the catalogue meshes, of a convex tiled box, of tiled
+// squares, of a fan of
 // slivers (width 1e-10 of their length, so that their stored normals carry
 // ~1e-6 rad of round-off), and of the tiled box placed 1 km from the origin;
 // a quarter at a distance within 1e-11 relative of the radius from their
-// triangle's plane (inside and outside the bound's margin); radii up to
+// triangle's plane, a quarter as close to the radius from one of its
+// corners or edges (inside and outside the margins); radii up to
 // four times the tile size, so that more than 64 triangles are closer than
 // the radius (the hit table refills); candidate lists shuffled; max_out 1,
 // 2, 4 or 64. Also the face/edge/vertex mix, to show every path is taken.
@@ -1119,6 +1119,7 @@ TEST(SphereMesh, ShortcutsChangeNoBit) {
     for (const char* name :
          {"paddle_impeller.stl", "chute.obj", "lid_disc.stl", "tiled_box.stl", "belt.obj"})
         cases.push_back({name, load_mesh(catalogue_mesh(name)), 0.001, 0.01});
+    cases.push_back({"convex box", tiled_box(0.05, 4, true), 0.001, 0.01});
     cases.push_back({"tiled square", tiled_square(10, 1.0 / 64, false), 0.002, 0.06});
     cases.push_back({"union jack", tiled_square(10, 1.0 / 64, true), 0.002, 0.06});
     {
@@ -1142,7 +1143,6 @@ TEST(SphereMesh, ShortcutsChangeNoBit) {
     for (const Case& k : cases) {
         const TriangleMesh& mesh = k.mesh;
         const TriangleGrid grid(mesh);
-        const SphereMeshBounds bounds(mesh);
         int by_kind[3] = {0, 0, 0}, spheres_touching = 0, most_found = 0;
         for (int q = 0; q < 2000; ++q) {
             const double r = std::exp(rng.uniform(std::log(k.r_lo), std::log(k.r_hi)));
@@ -1155,42 +1155,60 @@ TEST(SphereMesh, ShortcutsChangeNoBit) {
             const Vec3 on = a + u * (mesh.vertex(tri[1]) - a) + w * (mesh.vertex(tri[2]) - a);
             const Vec3& n = mesh.normal(t);
             double height = rng.uniform(-1.5 * r, 1.5 * r);
-            Vec3 c = on + Vec3{rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2),
-                               rng.uniform(-0.2, 0.2)} * r;
+            Vec3 c =
+                on +
+                Vec3{rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)} * r;
             if (q % 4 == 0) {
                 // At the radius from the plane, within 1e-11 relative.
                 c = on;
                 height = r * (1.0 + 1e-11 * rng.uniform(-1, 1)) * (q % 8 == 0 ? 1.0 : -1.0);
             }
             c = c + height * n;
+            if (q % 4 == 2) {
+                // At the radius from a corner or an edge point of t, within
+                // 1e-11 relative, roughly along the surface normal there: the
+                // vertex and edge cutoffs' margins.
+                Vec3 out{}, from, along{};
+                if (q % 8 == 2) {
+                    const std::uint32_t v = tri[rng.next() % 3];
+                    for (const std::uint32_t f : mesh.vertex_faces(v)) out += mesh.normal(f);
+                    from = mesh.vertex(v);
+                } else {
+                    const std::uint32_t e = mesh.triangle_edges(t)[rng.next() % 3];
+                    for (const std::uint32_t f : mesh.edge_faces(e)) out += mesh.normal(f);
+                    const Vec3& p0 = mesh.vertex(mesh.edge(e).vertex[0]);
+                    along = unit_or_zero(mesh.vertex(mesh.edge(e).vertex[1]) - p0);
+                    from = p0 + rng.uniform(0.1, 0.9) * (mesh.vertex(mesh.edge(e).vertex[1]) - p0);
+                }
+                const Vec3 jitter{rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2),
+                                  rng.uniform(-0.2, 0.2)};
+                Vec3 dir = unit_or_zero(out) + jitter;
+                dir = unit_or_zero(dir - dot(dir, along) * along);  // normal to an edge
+                c = from + r * (1.0 + 1e-11 * rng.uniform(-1, 1)) * dir;
+            }
             const double reach = r * rng.uniform(1.0, 1.5);
             std::vector<std::uint32_t> candidates;
             grid.query(c - Vec3{reach, reach, reach}, c + Vec3{reach, reach, reach}, candidates);
             for (std::size_t i = candidates.size(); i > 1; --i)  // Fisher-Yates, half the time
                 if (q % 2 == 1) std::swap(candidates[i - 1], candidates[rng.next() % i]);
             const int max_out = std::array<int, 4>{1, 2, 4, 64}[rng.next() % 4];
-            const std::vector<MeshContact> want = direct_rule::contacts(mesh, candidates, c, r, max_out);
-            for (int form = 0; form < 2; ++form) {
-                std::vector<MeshContact> got(static_cast<std::size_t>(max_out));
-                const int count = static_cast<int>(candidates.size());
-                const int n_got =
-                    form == 0 ? sphere_mesh_contacts(mesh, candidates.data(), count, c, r,
-                                                     got.data(), max_out)
-                              : sphere_mesh_contacts(mesh, bounds, candidates.data(), count, c, r,
-                                                     got.data(), max_out);
-                ASSERT_EQ(static_cast<std::size_t>(n_got), want.size())
-                    << k.name << " sphere " << q << " form " << form;
-                for (std::size_t i = 0; i < want.size(); ++i) {
-                    const MeshContact& g = got[i];
-                    const MeshContact& e = want[i];
-                    EXPECT_EQ(g.triangle, e.triangle) << k.name << " sphere " << q;
-                    EXPECT_EQ(g.kind, e.kind) << k.name << " sphere " << q;
-                    EXPECT_EQ(g.feature, e.feature) << k.name << " sphere " << q;
-                    EXPECT_EQ(g.from_back_side, e.from_back_side) << k.name << " sphere " << q;
-                    EXPECT_TRUE(same_bits(g.point, e.point)) << k.name << " sphere " << q;
-                    EXPECT_TRUE(same_bits(g.normal, e.normal)) << k.name << " sphere " << q;
-                    EXPECT_TRUE(same_bits(g.distance, e.distance)) << k.name << " sphere " << q;
-                }
+            const std::vector<MeshContact> want =
+                direct_rule::contacts(mesh, candidates, c, r, max_out);
+            std::vector<MeshContact> got(static_cast<std::size_t>(max_out));
+            const int n_got =
+                sphere_mesh_contacts(mesh, candidates.data(), static_cast<int>(candidates.size()),
+                                     c, r, got.data(), max_out);
+            ASSERT_EQ(static_cast<std::size_t>(n_got), want.size()) << k.name << " sphere " << q;
+            for (std::size_t i = 0; i < want.size(); ++i) {
+                const MeshContact& g = got[i];
+                const MeshContact& e = want[i];
+                EXPECT_EQ(g.triangle, e.triangle) << k.name << " sphere " << q;
+                EXPECT_EQ(g.kind, e.kind) << k.name << " sphere " << q;
+                EXPECT_EQ(g.feature, e.feature) << k.name << " sphere " << q;
+                EXPECT_EQ(g.from_back_side, e.from_back_side) << k.name << " sphere " << q;
+                EXPECT_TRUE(same_bits(g.point, e.point)) << k.name << " sphere " << q;
+                EXPECT_TRUE(same_bits(g.normal, e.normal)) << k.name << " sphere " << q;
+                EXPECT_TRUE(same_bits(g.distance, e.distance)) << k.name << " sphere " << q;
             }
             spheres_touching += !want.empty();
             most_found = std::max(most_found, static_cast<int>(want.size()));
@@ -1199,13 +1217,14 @@ TEST(SphereMesh, ShortcutsChangeNoBit) {
             for (std::size_t i = 0; i < std::min<std::size_t>(candidates.size(), 4); ++i) {
                 const ClosestFeature f = closest_feature(mesh, candidates[i], c);
                 const ClosestFeature e = direct_rule::closest(mesh, candidates[i], c);
-                EXPECT_TRUE(f.kind == e.kind && f.feature == e.feature && same_bits(f.point, e.point) &&
-                            same_bits(f.distance2, e.distance2))
+                EXPECT_TRUE(f.kind == e.kind && f.feature == e.feature &&
+                            same_bits(f.point, e.point) && same_bits(f.distance2, e.distance2))
                     << k.name << " sphere " << q;
             }
         }
-        std::printf("%s: %d of 2000 spheres touching, at most %d contacts, face/edge/vertex %d/%d/%d\n",
-                    k.name.c_str(), spheres_touching, most_found, by_kind[0], by_kind[1], by_kind[2]);
+        std::printf(
+            "%s: %d of 2000 spheres touching, at most %d contacts, face/edge/vertex %d/%d/%d\n",
+            k.name.c_str(), spheres_touching, most_found, by_kind[0], by_kind[1], by_kind[2]);
         EXPECT_GT(spheres_touching, 400) << k.name;
     }
 }
