@@ -206,24 +206,32 @@ struct NormalSlot<NormalLaw::RockyHysteresis> {
 // delta > delta_c (a gap down to |delta_c|):
 //   a_c = [(9 pi gamma R*^2 / (2 E*)) (3/4 - 1/sqrt(2))]^(1/3),
 //   delta_c = a_c^2/R* - sqrt(4 pi gamma a_c / E*).
-// a(delta): Newton from the right on f(a) = a^2/R* - 2 sqrt(pi gamma a/E*) - delta
-// (convex, increasing for a > a_d), started at 2 max(sqrt(R* max(delta, 0)), a_z),
-// a_z^3 = 4 pi gamma R*^2/E*: monotone convergence to the stable branch.
+// a(delta) solves a^2/R* - 2 sqrt(pi gamma a/E*) = delta on the stable branch
+// (Newton from the right, below), a_z^3 = 4 pi gamma R*^2/E* its value at delta = 0.
 inline double jkr_contact_radius(double gamma, double e_star, double r_eff, double delta) {
     const double hertz = std::sqrt(r_eff * std::max(delta, 0.0));
     if (!(gamma > 0.0)) return hertz;  // gamma = 0 recovers Hertz
     const double pge = std::numbers::pi * gamma / e_star;
-    const double a_z = std::cbrt(4.0 * pge * r_eff * r_eff);
-    double a = 2.0 * std::max(hertz, a_z);
+    const double a_z = std::cbrt(4.0 * pge * r_eff * r_eff);  // the root at delta = 0
+    // Newton on u = sqrt(a): F(u) = u^4/R* - 2 sqrt(pge) u - delta, a
+    // polynomial (no square root per iteration) and convex for u > 0, so
+    // started right of the root it descends onto it monotonically. Start:
+    // delta >= 0: a = a_H + a_z (R* f(a_H + a_z) = a_z^2 (2x + 1 - sqrt(1 + x))
+    // >= 0 with x = a_H/a_z); delta < 0: a = a_z (F = -delta > 0 and F' =
+    // 3 a_z^(3/2)/R* > 0 there, the rising branch).
+    const double two_sqrt_pge = 2.0 * std::sqrt(pge);
+    double u = std::sqrt(hertz + a_z);
     for (int it = 0; it < 100; ++it) {
-        const double root = std::sqrt(pge * a);  // sqrt(pi gamma a / E*)
-        const double f = a * a / r_eff - 2.0 * root - delta;
-        const double df = 2.0 * a / r_eff - root / a;
+        const double u3 = u * u * u;
+        const double f = u3 * u / r_eff - two_sqrt_pge * u - delta;
+        const double df = 4.0 * u3 / r_eff - two_sqrt_pge;
         const double step = f / df;
-        a -= step;
-        if (!(step > 1e-15 * a)) break;  // from the right the steps are positive and shrink
+        u -= step;
+        // Quadratic convergence: after a step below 1e-9 u the error left is
+        // of order (1e-9)^2 u, beneath round-off.
+        if (!(step > 1e-9 * u)) break;
     }
-    return a;
+    return u * u;
 }
 inline double jkr_force(double gamma, double e_star, double r_eff, double a) {
     return -4.0 * std::sqrt(std::numbers::pi * gamma * e_star) * a * std::sqrt(a) +
