@@ -578,7 +578,8 @@ std::string run_gnuplot(const fs::path& exe, const fs::path& script, const fs::p
 bool plot_time_series_png(const fs::path& csv, const fs::path& png, const std::string& title,
                           const std::string& x_column, const std::vector<std::string>& y_columns,
                           const std::string& y_label, std::string* error,
-                          const fs::path& gnuplot) {
+                          const fs::path& gnuplot, const std::vector<std::string>& x_each,
+                          const std::string& x_label) {
     auto fail = [&](std::string message) {
         if (error != nullptr) *error = std::move(message);
         return false;
@@ -611,6 +612,14 @@ bool plot_time_series_png(const fs::path& csv, const fs::path& png, const std::s
         if (xcol < 0)
             return fail("plot " + png.string() + ": column \"" + x_column + "\" is not in " +
                         csv.string());
+        if (!x_each.empty() && x_each.size() != y_columns.size())
+            return fail("plot " + png.string() + ": one x column per y column is needed");
+        std::vector<long> xcols(y_columns.size(), xcol);
+        for (std::size_t k = 0; k < x_each.size(); ++k) {
+            xcols[k] = column_of(x_each[k]);
+            if (xcols[k] < 0)
+                return fail("plot " + png.string() + ": column \"" + x_each[k] + "\" is not in " + csv.string());
+        }
         std::vector<long> ycols;
         for (const std::string& y : y_columns) {
             const long c = column_of(y);
@@ -636,7 +645,7 @@ bool plot_time_series_png(const fs::path& csv, const fs::path& png, const std::s
         s += "set output " + gnuplot_quote(out_tmp.string()) + "\n";
         s += "set datafile separator ','\n";
         s += "set title " + gnuplot_quote(title) + "\n";
-        s += "set xlabel " + gnuplot_quote(x_column) + "\n";
+        s += "set xlabel " + gnuplot_quote(x_label.empty() ? x_column : x_label) + "\n";
         s += "set ylabel " + gnuplot_quote(y_label) + "\n";
         s += "set grid\n";
         s += "set key below\n";
@@ -644,7 +653,7 @@ bool plot_time_series_png(const fs::path& csv, const fs::path& png, const std::s
         for (std::size_t k = 0; k < ycols.size(); ++k) {
             if (k > 0) s += ", \\\n     ";
             s += k == 0 ? gnuplot_quote(csv.string()) : std::string("''");
-            s += " using " + std::to_string(xcol) + ":" + std::to_string(ycols[k]);
+            s += " using " + std::to_string(xcols[k]) + ":" + std::to_string(ycols[k]);
             s += " skip 1 with lines linewidth 2 title " + gnuplot_quote(y_columns[k]);
         }
         s += "\nunset output\n";

@@ -161,6 +161,9 @@ void write_json(const std::filesystem::path& file, const JsonObject& value);
 bool plot_time_series_png(const std::filesystem::path& csv, const std::filesystem::path& png,
                           const std::string& title, const std::string& x_column,
                           const std::vector<std::string>& y_columns, const std::string& y_label,
-                          std::string* error, const std::filesystem::path& gnuplot = {});
+                          std::string* error, const std::filesystem::path& gnuplot = {},
+                          const std::vector<std::string>& x_each = {}, const std::string& x_label = {});
+// x_each (optional, one per y column) draws y_columns[k] against x_each[k];
+// x_label (optional) replaces x_column as the x axis label.
 
 }  // namespace grist::output

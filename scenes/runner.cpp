@@ -115,12 +115,16 @@ std::string plot_source(const PlotDef& plot, const System& dem) {
     for (const auto& [file, columns] : {std::pair{"series.csv", kSeriesColumns}, std::pair{"walls.csv", walls}}) {
         bool all = has_column(columns, plot.x);
         for (const std::string& y : plot.y) all = all && has_column(columns, y);
+        for (const std::string& x : plot.x_each) all = all && has_column(columns, x);
         if (all) return file;
     }
     std::string missing;
     for (const std::string& c : plot.y)
         if (!has_column(kSeriesColumns, c) && !has_column(walls, c)) missing += " '" + c + "'";
     if (!has_column(kSeriesColumns, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
+    for (std::size_t k = 1; k < plot.x_each.size(); ++k)
+        if (!has_column(kSeriesColumns, plot.x_each[k]) && !has_column(walls, plot.x_each[k]))
+            missing += " '" + plot.x_each[k] + "'";
     std::string known;
     for (const std::string& c : walls) known += " " + c;
     throw BuildError(plot.where, missing.empty()
@@ -453,8 +457,12 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                 if (y_label.empty())
                     for (const std::string& y : plot.y) y_label += (y_label.empty() ? "" : ", ") + y;
                 const std::string title = plot.title.empty() ? scene.name + ": " + plot.file : plot.title;
+                std::string x_label = plot.x_label;
+                if (x_label.empty())
+                    for (const std::string& x : plot.x_each.empty() ? std::vector<std::string>{plot.x} : plot.x_each)
+                        if (x_label.find(x) == std::string::npos) x_label += (x_label.empty() ? "" : ", ") + x;
                 if (output::plot_time_series_png(out / plot_source(plot, dem), out / plot.file, title, plot.x, plot.y,
-                                                 y_label, &plot_error))
+                                                 y_label, &plot_error, {}, plot.x_each, x_label))
                     written_plots.push_back(plot.file);
                 else
                     std::cerr << "grist: warning: " << plot.file << " not written: " << plot_error << "\n";

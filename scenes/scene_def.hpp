@@ -233,6 +233,10 @@ struct PlotDef {
     std::string title;           // default: the scene name and the file
     std::string x = "time";      // column on the x axis
     std::vector<std::string> y;  // columns on the y axis (one CSV for x and all y)
+    // `x` given as a list: y[k] is drawn against x_each[k] (same length as y),
+    // e.g. two presses' forces each against its own position.
+    std::vector<std::string> x_each;
+    std::string x_label;         // default: x, or the x_each columns
     std::string y_label;         // default: the y columns
     SourceLocation where;
 };

@@ -1551,9 +1551,9 @@ void Loader::read_output(const Val& v, OutputDef& o) {
     if (auto n = m.get("plots"))
         if (auto items = list(*n, "plots (maps with file, x, y)"))
             for (const Val& item : *items) {
-                MapReader p(*this, item, "a plot (a map with file, x, y, title, y_label)");
+                MapReader p(*this, item, "a plot (a map with file, x, y, title, x_label, y_label)");
                 if (!p.ok()) continue;
-                p.check_keys({"file", "x", "y", "title", "y_label"});
+                p.check_keys({"file", "x", "y", "title", "x_label", "y_label"});
                 PlotDef d;
                 d.where = location(item.key_mark, item.path);
                 if (auto f = p.require("file", "a PNG file name, e.g. torque.png"))
@@ -1565,8 +1565,17 @@ void Loader::read_output(const Val& v, OutputDef& o) {
                         else
                             d.file = *x;
                     }
-                if (auto f = p.get("x"))
-                    if (auto x = name(*f)) d.x = *x;
+                std::optional<Val> x_list;
+                if (auto f = p.get("x")) {
+                    if (f->node.IsScalar()) {
+                        if (auto x = name(*f)) d.x = *x;
+                    } else if (auto cols = list(*f, "a column name, or one column name per y column")) {
+                        for (const Val& c : *cols)
+                            if (auto x = name(c)) d.x_each.push_back(*x);
+                        if (!d.x_each.empty()) d.x = d.x_each.front();
+                        x_list = *f;
+                    }
+                }
                 if (auto f = p.require("y", "a column name or a list of them (series.csv or walls.csv)")) {
                     if (f->node.IsScalar()) {
                         if (auto x = name(*f)) d.y.push_back(*x);
@@ -1576,6 +1585,11 @@ void Loader::read_output(const Val& v, OutputDef& o) {
                         if (cols->empty()) error_at(*f, "expected at least one column name");
                     }
                 }
+                if (x_list && d.x_each.size() != d.y.size())
+                    error_at(*x_list, "a list of x columns needs one per y column: " + std::to_string(d.x_each.size()) +
+                                          " x and " + std::to_string(d.y.size()) + " y columns");
+                if (auto f = p.get("x_label"))
+                    if (auto x = text(*f, "an axis label")) d.x_label = *x;
                 if (auto f = p.get("title"))
                     if (auto x = text(*f, "a title")) d.title = *x;
                 if (auto f = p.get("y_label"))

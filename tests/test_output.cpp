@@ -503,6 +503,29 @@ TEST_F(OutputTest, PlotProducesAPng) {
     EXPECT_TRUE(leftovers().empty());
 }
 
+// One x column per y column (two presses, each force against its own
+// position): a PNG is written; a list of the wrong length or an unknown x
+// column is refused by name, leaving no file behind.
+TEST_F(OutputTest, PlotWithOneXColumnPerY) {
+    if (::access("/usr/bin/gnuplot", X_OK) != 0) GTEST_SKIP() << "/usr/bin/gnuplot not installed";
+    output::TimeSeriesCsv csv(dir_ / "walls.csv", {"time", "a_z", "a_fz", "b_z", "b_fz"});
+    for (int k = 0; k < 20; ++k) csv.add_row({0.01 * k, 0.1 - 0.001 * k, 2.0 * k, 0.1 - 0.002 * k, 1.0 * k});
+    csv.flush();
+    std::string error;
+    ASSERT_TRUE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "p.png", "t", "a_z", {"a_fz", "b_fz"}, "N",
+                                             &error, {}, {"a_z", "b_z"}, "z (m)"))
+        << error;
+    EXPECT_EQ(slurp(dir_ / "p.png").substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    EXPECT_FALSE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "q.png", "t", "a_z", {"a_fz", "b_fz"}, "N",
+                                              &error, {}, {"a_z"}));
+    EXPECT_NE(error.find("one x column per y column"), std::string::npos) << error;
+    EXPECT_FALSE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "q.png", "t", "a_z", {"a_fz", "b_fz"}, "N",
+                                              &error, {}, {"a_z", "c_z"}));
+    EXPECT_NE(error.find("\"c_z\""), std::string::npos) << error;
+    EXPECT_FALSE(fs::exists(dir_ / "q.png"));
+    EXPECT_TRUE(leftovers().empty());
+}
+
 TEST_F(OutputTest, PlotFailsCleanlyWithoutCrashing) {
     output::TimeSeriesCsv csv(dir_ / "s.csv", {"time", "y"});
     csv.add_row({0.0, 1.0});

@@ -576,6 +576,28 @@ void SceneValidation::expect_bad_case(const std::string& base, const BadCase& c)
     EXPECT_GT(d.where.column, 0);
 }
 
+// output.plots with a list of x columns (docs/scene-format.md, `output`):
+// each y column is drawn against its own x column, so the lists must be
+// equally long; a shorter list is refused at the x key.
+TEST_F(SceneValidation, PlotWithOneXColumnPerY) {
+    const std::string plots =
+        "output:\n  plots:\n    - file: presses.png\n      x: [a_z, b_z]\n      y: [a_fz, b_fz]\n"
+        "      x_label: lid position (m)\n";
+    const Scene s = load(kMinimalScene + plots);
+    ASSERT_EQ(s.output.plots.size(), 1u);
+    const auto& plot = s.output.plots[0];
+    EXPECT_EQ(plot.x_each, (std::vector<std::string>{"a_z", "b_z"}));
+    EXPECT_EQ(plot.x, "a_z");
+    EXPECT_EQ(plot.x_label, "lid position (m)");
+    const std::string text = replaced(kMinimalScene + plots, "x: [a_z, b_z]", "x: [a_z]");
+    const auto diags = errors(text);
+    ASSERT_EQ(diags.size(), 1u) << dump(diags);
+    EXPECT_EQ(diags[0].where.key_path, "output.plots[0].x");
+    EXPECT_EQ(diags[0].where.line, line_of(text, "x: [a_z]"));
+    EXPECT_NE(diags[0].message.find("needs one per y column: 1 x and 2 y columns"), std::string::npos)
+        << diags[0].message;
+}
+
 class SceneBadValue : public SceneValidation, public ::testing::WithParamInterface<BadCase> {};
 
 TEST_P(SceneBadValue, IsReportedAtItsLine) {
