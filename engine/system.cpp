@@ -85,6 +85,12 @@ ParticleId System::add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, d
 
 void System::initialize() {
     for (Wall& w : walls) w.set_time(time);
+    any_wear_ = any_deform_ = false;
+    for (const Wall& w : walls)
+        if (w.wear) {
+            any_wear_ = true;
+            any_deform_ |= w.wear->settings.deform;
+        }
     for (ParticleId pid : particles.id) next_id_ = std::max(next_id_, pid + 1);
     rebuild(true);
     compute_forces(0.0);
@@ -154,6 +160,7 @@ bool System::step() {
     // as "outside the domain".
     if (bad) return report_nonfinite();
     for (Wall& wall : walls) wall.set_time(time);
+    if (any_deform_) deform_worn_meshes(/*only_due=*/true);
 
     const double skin = neighbor.skin;
     const double max_disp = std::sqrt(max_d2);
@@ -888,6 +895,63 @@ void System::accumulate_wall_loads(double load_dt) {
             w.triangle_shear_impulse[t] += ft * load_dt;
         }
     }
+    if (any_wear_) accumulate_mesh_wear(load_dt);
+}
+
+void System::accumulate_mesh_wear(double load_dt) {
+    if (load_dt <= 0.0) return;
+    const MeshContacts& M = mesh_contacts_;
+    const ParticleStore& P = particles;
+    for (std::size_t g = 0; g < M.size(); ++g) {
+        Wall& w = walls[M.wall[g]];
+        if (!w.wear || M.live[g] == 0) continue;
+        const std::uint32_t p = M.particle[g];
+        for (int s = 0; s < M.live[g]; ++s) {
+            const std::size_t slot = g * kMeshSlots + s;
+            const Vec3& n = M.normal[slot];
+            // The relative velocity the law saw (wall_contact_geometry), from
+            // the slot's overlap and contact point: recomputed here rather
+            // than stored, so scenes without wear keep no per-slot array.
+            const double lever = P.radius[p] - 0.5 * M.overlap[slot];
+            const Vec3 vc = P.velocity[p] + lever * cross(P.angular_velocity[p], n) -
+                            w.contact_velocity_at(M.slot_point[slot], n);
+            add_contact_wear(*w.wear, M.triangle[slot], M.slot_force[slot], n, vc, load_dt);
+        }
+    }
+}
+
+int System::deform_worn_meshes(bool only_due) {
+    int moved = 0;
+    for (Wall& w : walls) {
+        if (!w.wear || !w.wear->settings.deform) continue;
+        MeshWear& wear = *w.wear;
+        if (only_due) {
+            // Due once the interval has passed (to round-off in the time sum)
+            // and something more has worn since the last deformation.
+            if (time - wear.last_deform_time < wear.settings.deform_interval * (1.0 - 1e-9))
+                continue;
+            const double volume = wear_totals(wear).worn_volume;
+            wear.last_deform_time = time;
+            if (!(volume > wear.deformed_volume)) continue;
+        }
+        wear.deformed_volume = wear_totals(wear).worn_volume;
+        double largest = 0.0;
+        const std::vector<Vec3> vertices = move_worn_vertices(wear, &largest);
+        auto mesh =
+            std::make_shared<const geometry::TriangleMesh>(wear.original->with_vertices(vertices));
+        w.mesh_grid = std::make_shared<const geometry::TriangleGrid>(*mesh);
+        double reach = 0.0;
+        for (const Vec3& v : mesh->vertices()) reach = std::max(reach, norm(v));
+        w.mesh_reach = reach;
+        w.mesh = std::move(mesh);
+        wear.last_deform_time = time;
+        wear.max_vertex_move = largest;
+        ++wear.deformations;
+        ++moved;
+    }
+    // The triangles moved: new candidate lists before the next force pass.
+    if (moved) rebuild_pending_ = true;
+    return moved;
 }
 
 void System::gather_wall_terms(std::size_t p, Vec3& f, Vec3& t) const {

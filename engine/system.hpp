@@ -99,6 +99,14 @@ public:
     // forces untouched), optionally with a spatial re-sort.
     void force_rebuild(bool resort);
 
+    // Worn-mesh deformation (force-laws.md 6.4, engine/wear.hpp): moves the
+    // vertices of every mesh wall with wear.settings.deform to their worn
+    // positions now, rebuilds its triangle grid and schedules a neighbour
+    // rebuild (new mesh candidates). step() calls it for each such wall once
+    // deform_interval has passed since its last deformation and its worn
+    // volume has grown. Returns how many walls moved.
+    int deform_worn_meshes(bool only_due = false);
+
 private:
     void rebuild(bool resort);
     void build_pairs(const std::vector<std::uint32_t>& cell_start,
@@ -120,6 +128,9 @@ private:
     void compute_forces(double history_dt, bool forces_preset = false, bool defer_wall_gather = false);
     // load_dt: time the loads act for (per-triangle impulses; 0 = none).
     void accumulate_wall_loads(double load_dt);
+    // Per-triangle wear of the live mesh contacts (walls with wear only),
+    // in group order: the same sums on any thread count.
+    void accumulate_mesh_wear(double load_dt);
     // Adds particle p's wall and mesh contact terms in slot order.
     void gather_wall_terms(std::size_t p, Vec3& f, Vec3& t) const;
     bool report_nonfinite();
@@ -129,6 +140,8 @@ private:
     std::array<int, 3> grid_axes_{0, 1, 2};
     std::vector<int> layer_owner_;
     std::vector<Vec3> wall_load_chunks_;  // scratch of accumulate_wall_loads
+    bool any_wear_ = false;               // some wall has wear (set by initialize)
+    bool any_deform_ = false;             // some wall's wear deforms its mesh
     bool parallel_ = false;  // at least min_parallel_particles at the last rebuild  // scratch: thread of each layer in the current phase  // cell numbering: fastest .. slowest axis
     WallContacts wall_contacts_;
     MeshContacts mesh_contacts_;

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,7 @@
 #include "primitives.hpp"
 #include "triangle_grid.hpp"
 #include "vec3.hpp"
+#include "wear.hpp"
 
 namespace grist {
 
@@ -91,6 +94,18 @@ struct Wall {
     // produced, N) and their time integrals since the start (N s).
     std::vector<double> triangle_normal_force, triangle_shear_force;
     std::vector<double> triangle_normal_impulse, triangle_shear_impulse;
+    // Mesh walls with wear (force-laws.md 6.3, 6.4; engine/wear.hpp): the
+    // per-triangle accumulators. Empty on every other wall, which then pays
+    // nothing for wear. With settings.deform, `mesh` and `mesh_grid` are
+    // replaced by the worn geometry from time to time (System).
+    std::optional<MeshWear> wear;
+    // Turns wear on for this mesh wall (before System::initialize); a wall
+    // without a mesh throws std::invalid_argument.
+    void enable_wear(const WearSettings& settings) {
+        if (kind != geometry::PrimitiveKind::Mesh || !mesh)
+            throw std::invalid_argument("wall '" + name + "': wear needs a mesh wall");
+        wear.emplace(settings, mesh);
+    }
 
     static Wall plane(const std::string& name, const Vec3& point, const Vec3& unit_normal);
     static Wall box(const std::string& name, const Vec3& lo, const Vec3& hi);

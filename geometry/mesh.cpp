@@ -261,17 +261,9 @@ TriangleMesh TriangleMesh::from_triangles(
 
     const std::size_t nt = kept.size();
     mesh.triangles_.resize(nt);
-    mesh.normals_.resize(nt);
-    mesh.areas_.resize(nt);
     for (std::size_t t = 0; t < nt; ++t) {
         auto& tri = mesh.triangles_[t];
         for (int k = 0; k < 3; ++k) tri[k] = final_id[kept[t][k]];
-        const Vec3& a = mesh.vertices_[tri[0]];
-        const Vec3 n = cross(mesh.vertices_[tri[1]] - a, mesh.vertices_[tri[2]] - a);
-        const double twice_area = norm(n);
-        mesh.normals_[t] = (1.0 / twice_area) * n;
-        mesh.areas_[t] = 0.5 * twice_area;
-        report.area += 0.5 * twice_area;
     }
     report.triangles = nt;
 
@@ -330,19 +322,7 @@ TriangleMesh TriangleMesh::from_triangles(
             };
             edge.misoriented = forward(half[i]) == forward(half[i + 1]);
             if (edge.misoriented) ++report.misoriented_edges;
-            // Bend: height of face 1's far corner over face 0's plane, divided
-            // by its distance from the edge line = sin of the deviation from flat.
-            const Vec3& a = mesh.vertices_[edge.vertex[0]];
-            const Vec3 along = unit_or_zero(mesh.vertices_[edge.vertex[1]] - a);
-            const auto& t1 = mesh.triangles_[half[i + 1].triangle];
-            const Vec3& far = mesh.vertices_[t1[(half[i + 1].corner + 2) % 3]];
-            const Vec3 offset = far - a;
-            const double height = dot(mesh.normals_[half[i].triangle], offset);
-            const double reach = norm(offset - dot(offset, along) * along);
-            const double sine = height / reach;
-            edge.shape = std::fabs(sine) < kFlatEdgeSine
-                             ? EdgeShape::Flat
-                             : (sine < 0.0 ? EdgeShape::Convex : EdgeShape::Concave);
+            edge.shape = EdgeShape::Flat;  // the bend is classified by compute_geometry
         }
         mesh.edges_.push_back(edge);
         i = j;
@@ -377,23 +357,84 @@ TriangleMesh TriangleMesh::from_triangles(
         },
         mesh.vertex_edge_begin_, mesh.vertex_edge_list_);
 
+    mesh.compute_geometry();
+    return mesh;
+}
+
+void TriangleMesh::compute_geometry() {
+    MeshReport& report = report_;
+    const std::size_t nt = triangles_.size();
+    normals_.resize(nt);
+    areas_.resize(nt);
+    report.area = 0.0;
+    for (std::size_t t = 0; t < nt; ++t) {
+        const auto& tri = triangles_[t];
+        const Vec3& a = vertices_[tri[0]];
+        const Vec3 n = cross(vertices_[tri[1]] - a, vertices_[tri[2]] - a);
+        const double twice_area = norm(n);
+        normals_[t] = (1.0 / twice_area) * n;
+        areas_[t] = 0.5 * twice_area;
+        report.area += 0.5 * twice_area;
+    }
+    for (std::size_t e = 0; e < edges_.size(); ++e) {
+        MeshEdge& edge = edges_[e];
+        if (edge.face_count != 2) continue;
+        // Bend: height of face 1's far corner over face 0's plane, divided
+        // by its distance from the edge line = sin of the deviation from flat.
+        const std::uint32_t f0 = edge.face[0], f1 = edge.face[1];
+        int corner = 0;
+        while (triangle_edges_[f1][corner] != e) ++corner;
+        const Vec3& a = vertices_[edge.vertex[0]];
+        const Vec3 along = unit_or_zero(vertices_[edge.vertex[1]] - a);
+        const Vec3& far = vertices_[triangles_[f1][(corner + 2) % 3]];
+        const Vec3 offset = far - a;
+        const double height = dot(normals_[f0], offset);
+        const double reach = norm(offset - dot(offset, along) * along);
+        const double sine = height / reach;
+        edge.shape = std::fabs(sine) < kFlatEdgeSine
+                         ? EdgeShape::Flat
+                         : (sine < 0.0 ? EdgeShape::Convex : EdgeShape::Concave);
+    }
     // Bounds and mass properties.
-    report.bounds_lo = report.bounds_hi = mesh.vertices_[0];
-    for (const Vec3& p : mesh.vertices_)
+    report.bounds_lo = report.bounds_hi = vertices_[0];
+    for (const Vec3& p : vertices_)
         for (int k = 0; k < 3; ++k) {
             report.bounds_lo[k] = std::min(report.bounds_lo[k], p[k]);
             report.bounds_hi[k] = std::max(report.bounds_hi[k], p[k]);
         }
+    report.has_mass_properties = false;
     if (report.watertight) {
         const Vec3 origin = 0.5 * (report.bounds_lo + report.bounds_hi);
-        const MassIntegrals integrals = eberly_integrals(mesh.vertices_, mesh.triangles_, origin);
+        const MassIntegrals integrals = eberly_integrals(vertices_, triangles_, origin);
         const double diagonal = norm(report.bounds_hi - report.bounds_lo);
         if (std::fabs(integrals.value[0]) > 1e-12 * diagonal * diagonal * diagonal) {
             report.has_mass_properties = true;
             fill_mass_properties(report, integrals, origin);
         }
     }
-    return mesh;
+}
+
+TriangleMesh TriangleMesh::with_vertices(const std::vector<Vec3>& moved) const {
+    if (moved.size() != vertices_.size())
+        throw MeshError("moved mesh has " + std::to_string(moved.size()) + " vertices, expected " +
+                        std::to_string(vertices_.size()));
+    for (std::size_t v = 0; v < moved.size(); ++v)
+        if (!all_finite(moved[v]))
+            throw MeshError("moved vertex " + std::to_string(v) + " is not finite");
+    TriangleMesh out = *this;
+    out.vertices_ = moved;
+    out.compute_geometry();
+    for (std::size_t t = 0; t < triangles_.size(); ++t) {
+        const Vec3& a = moved[triangles_[t][0]];
+        const double longest2 = std::max({norm2(moved[triangles_[t][1]] - a),
+                                          norm2(moved[triangles_[t][2]] - moved[triangles_[t][1]]),
+                                          norm2(a - moved[triangles_[t][2]])});
+        if (!(2.0 * out.areas_[t] > kDegenerateAreaRatio * longest2) ||
+            !(dot(out.normals_[t], normals_[t]) > 0.0))
+            throw MeshError("moving the vertices made triangle " + std::to_string(t) +
+                            " degenerate or turned it over");
+    }
+    return out;
 }
 
 TriangleMesh load_mesh(const std::filesystem::path& path, const MeshPlacement& placement,

@@ -140,7 +140,20 @@ class TriangleMesh {
     }
     const MeshReport& report() const { return report_; }
 
+    // The same mesh (topology, ids, input order) with its vertices moved to
+    // `moved` (one per vertex): normals, areas, edge shapes (the flat/convex/
+    // concave classification the contact rule uses), bounds, area and mass
+    // properties are recomputed; the adjacency is kept. Used by worn-mesh
+    // deformation (force-laws.md 6.4). Throws MeshError on a size mismatch,
+    // a non-finite vertex, or a triangle that the move made degenerate or
+    // turned over (its new normal against the old one).
+    TriangleMesh with_vertices(const std::vector<Vec3>& moved) const;
+
   private:
+    // Normals, areas, edge shapes, bounds and mass properties from the
+    // vertices, triangles and edges (the part with_vertices repeats).
+    void compute_geometry();
+
     std::vector<Vec3> vertices_;
     std::vector<std::array<std::uint32_t, 3>> triangles_;
     std::vector<Vec3> normals_;

@@ -418,6 +418,23 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             case WallKind::Mesh: wall = build_mesh_wall(w, built); break;
         }
         wall.material = material_index(built.material_names, w.material);
+        if (w.wear) {
+            WearSettings ws;
+            ws.archard_constant = w.wear->archard_constant;
+            ws.normal_energy = w.wear->normal_energy == NormalEnergyDef::AllSteps
+                                   ? NormalEnergyRule::AllSteps
+                                   : NormalEnergyRule::LoadingOnly;
+            ws.deform = w.wear->deform;
+            ws.deform_scale = w.wear->deform_scale;
+            ws.deform_interval = w.wear->deform_interval;
+            ws.ranking = w.wear->rank_by == WearRankingDef::ArchardDepth ? WearRanking::ArchardDepth
+                         : w.wear->rank_by == WearRankingDef::NormalEnergy
+                             ? WearRanking::NormalEnergy
+                             : WearRanking::TangentialEnergy;
+            ws.region_fraction = w.wear->region_fraction;
+            ws.region_count = w.wear->regions;
+            wall.enable_wear(ws);
+        }
         if (w.motion.constant()) {
             wall.motion.velocity = w.motion.velocity;
             wall.motion.angular_velocity = w.motion.rotation_speed * unit_or_zero(w.motion.rotation_axis);

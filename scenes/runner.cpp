@@ -173,8 +173,9 @@ void remove_previous_outputs(const fs::path& dir, const std::vector<PlotDef>& pl
     std::error_code ec;
     for (const PlotDef& p : plots)
         for (const char* suffix : {"", ".tmp", ".tmp.gp", ".tmp.log"}) fs::remove(dir / (p.file + suffix), ec);
-    for (const std::string name : {"summary.json", "particles.pvd", "geometry.pvd", "series.csv", "walls.csv",
-                                   "kinetic_energy.png", "final_particles.csv"})
+    for (const std::string name :
+         {"summary.json", "particles.pvd", "geometry.pvd", "series.csv", "walls.csv",
+          "kinetic_energy.png", "final_particles.csv", "wear_summary.csv"})
         for (const char* suffix : {"", ".tmp"}) fs::remove(dir / (name + suffix), ec);
     for (const char* name : {"kinetic_energy.png.tmp.gp", "kinetic_energy.png.tmp.log"})
         fs::remove(dir / name, ec);
@@ -461,6 +462,24 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             }
         }
 
+        // Wear of the mesh walls that have it: wear_summary.csv, the "wear"
+        // block of summary.json and a table on the console.
+        std::vector<output::WallWearSummary> wear;
+        for (const Wall& w : dem.walls)
+            if (w.wear) {
+                wear = output::summarize_wear(dem.walls);
+                break;
+            }
+        if (!wear.empty()) {
+            output::write_wear_summary_csv(out / "wear_summary.csv", wear);
+            for (const output::WallWearSummary& w : wear)
+                if (!std::isfinite(w.totals.worn_volume + w.totals.normal_energy +
+                                   w.totals.tangential_energy + w.totals.cumulative_normal_force +
+                                   w.totals.cumulative_tangential_force))
+                    std::cerr << "grist: warning: wall '" << w.wall
+                              << "' has non-finite wear totals (written as null / empty fields)\n";
+        }
+
         output::JsonObject summary;
         summary.set("status", status);
         if (!failure.empty()) summary.set("error", failure);
@@ -496,6 +515,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         summary.set("neighbor_rebuilds", static_cast<std::uint64_t>(dem.rebuild_count()));
         summary.set("mesh_candidate_rebuilds", static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
         summary.set("frames", static_cast<std::int64_t>(frame));
+        if (!wear.empty()) summary.set("wear", output::wear_summary_json(wear));
         output::write_json(out / "summary.json", summary);
 
         if (!failure.empty()) {
@@ -510,6 +530,10 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             std::string extra = geometry_pvd ? ", geometry.pvd (ParaView)" : "";
             if (plotted) extra += ", kinetic_energy.png";
             for (const std::string& f : written_plots) extra += ", " + f;
+            if (!wear.empty()) {
+                std::fputs(output::wear_summary_text(wear).c_str(), stdout);
+                extra += ", wear_summary.csv";
+            }
             std::printf("outputs in %s: particles.pvd (ParaView), series.csv, walls.csv, summary.json%s\n",
                         out.string().c_str(), extra.c_str());
         }

@@ -153,6 +153,23 @@ struct MeshPlacementDef {
     Vec3 translate{};              // m
 };
 
+// walls[].wear (mesh walls): per-triangle wear, force-laws.md 6.3 and 6.4
+// (engine/wear.hpp has the formulas and the deformation rule).
+enum class NormalEnergyDef { LoadingOnly, AllSteps };
+enum class WearRankingDef { ArchardDepth, NormalEnergy, TangentialEnergy };
+struct WearDef {
+    double archard_constant = 0.0;  // W = K / H, 1/Pa, >= 0 (0: relative wear only)
+    NormalEnergyDef normal_energy = NormalEnergyDef::LoadingOnly;  // UNCONFIRMED point 6
+    bool deform = false;            // move the vertices by the worn depth
+    double deform_scale = 1.0;      // > 0, exaggeration of the displayed depth
+    double deform_interval = 1e-2;  // s, > 0
+    // Default: archard_depth with archard_constant > 0, else tangential_energy.
+    WearRankingDef rank_by = WearRankingDef::ArchardDepth;
+    double region_fraction = 0.5;  // (0, 1]
+    int regions = 10;              // >= 1
+    SourceLocation where;
+};
+
 struct WallDef {
     std::string name;
     WallKind kind = WallKind::Plane;
@@ -176,6 +193,7 @@ struct WallDef {
     Vec3 conveyor_velocity{};
     MotionDef motion;
     std::optional<BodyDef> body;
+    std::optional<WearDef> wear;  // mesh walls only
     SourceLocation where;
 };
 

@@ -21,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+#include <tuple>
 #include <utility>
 
 namespace grist::scene {
@@ -297,6 +298,7 @@ class Loader {
     void read_interactions(const Val& v, Scene& s);
     void read_wall(const Val& item, std::size_t k, Scene& s);
     void read_mesh(MapReader& m, WallDef& d);
+    void read_wear(const Val& v, WallDef& d);
     void read_motion(const Val& v, MotionDef& m);
     void read_rotation(const Val& v, MotionDef& m);
     void read_oscillation(const Val& v, OscillationDef& o, bool angular);
@@ -1064,6 +1066,75 @@ void Loader::read_mesh(MapReader& m, WallDef& d) {
         if (auto x = vec3(*n)) d.placement.translate = *x;
 }
 
+void Loader::read_wear(const Val& v, WallDef& d) {
+    MapReader m(*this, v, "a wear map (archard_constant, normal_energy, deform, ...)");
+    if (!m.ok()) return;
+    m.check_keys({"archard_constant", "normal_energy", "deform", "deform_scale", "deform_interval",
+                  "rank_by", "region_fraction", "regions"});
+    WearDef w;
+    w.where = location(v.key_mark, v.path);
+    bool ok = true;
+    if (auto n = m.get("archard_constant")) {
+        if (auto x = non_negative(
+                *n, "1/Pa, W = K / H (wear coefficient over hardness), typically 1e-15 to 1e-11"))
+            w.archard_constant = *x;
+        else
+            ok = false;
+    }
+    if (auto n = m.get("normal_energy")) {
+        if (auto x = choice(*n, {"loading_only", "all_steps"}))
+            w.normal_energy =
+                *x == "all_steps" ? NormalEnergyDef::AllSteps : NormalEnergyDef::LoadingOnly;
+        else
+            ok = false;
+    }
+    const auto deform_v = m.get("deform");
+    if (deform_v) {
+        if (auto x = boolean(*deform_v))
+            w.deform = *x;
+        else
+            ok = false;
+    }
+    if (w.deform && w.archard_constant == 0.0 && ok)
+        error_at(
+            *deform_v,
+            "deform moves the vertices by the Archard depth, which needs archard_constant > 0");
+    for (const auto& [key, out, unit] : {std::tuple<const char*, double*, const char*>{
+                                             "deform_scale", &w.deform_scale, "1 = the true depth"},
+                                         {"deform_interval", &w.deform_interval, "s"}})
+        if (auto n = m.get(key)) {
+            if (!w.deform) {
+                if (ok) error_key(*n, std::string(key) + " only applies with deform: true");
+            } else if (auto x = positive(*n, unit)) {
+                *out = *x;
+            }
+        }
+    w.rank_by =
+        w.archard_constant > 0.0 ? WearRankingDef::ArchardDepth : WearRankingDef::TangentialEnergy;
+    if (auto n = m.get("rank_by")) {
+        if (auto x = choice(*n, {"archard_depth", "normal_energy", "tangential_energy"})) {
+            w.rank_by = *x == "archard_depth"   ? WearRankingDef::ArchardDepth
+                        : *x == "normal_energy" ? WearRankingDef::NormalEnergy
+                                                : WearRankingDef::TangentialEnergy;
+            if (w.rank_by == WearRankingDef::ArchardDepth && w.archard_constant == 0.0 && ok)
+                error_at(*n,
+                         "rank_by: archard_depth needs archard_constant > 0 (there is no depth "
+                         "without it)");
+        }
+    }
+    if (auto n = m.get("region_fraction"))
+        if (auto x = interval(*n, 0.0, false, 1.0, true)) w.region_fraction = *x;
+    if (auto n = m.get("regions")) {
+        if (auto x = integer(*n, 1, "an integer >= 1")) {
+            if (*x > 100000)
+                error_at(*n, "regions " + n->node.Scalar() + " is too large (at most 100000)");
+            else
+                w.regions = static_cast<int>(*x);
+        }
+    }
+    d.wear = w;
+}
+
 void Loader::read_joint(const Val& v, JointDef& j) {
     MapReader m(*this, v, "a joint (a map with type: hinge, slider or fixed, ...)");
     if (!m.ok()) return;
@@ -1226,7 +1297,7 @@ void Loader::read_wall(const Val& item, std::size_t k, Scene& s) {
     const Keys common = {"name", "type", "material", "motion", "conveyor_velocity", "body"};
     const Keys plane = {"point", "normal"}, box = {"min", "max"},
                cylinder = {"center", "axis", "radius", "length", "caps"},
-               mesh = {"file", "scale", "rotate", "translate"};
+               mesh = {"file", "scale", "rotate", "translate", "wear"};
     Keys all = common;
     for (const Keys* g : {&plane, &box, &cylinder, &mesh})
         all.insert(all.end(), g->begin(), g->end());
@@ -1298,6 +1369,15 @@ void Loader::read_wall(const Val& item, std::size_t k, Scene& s) {
     const auto motion = m.get("motion");
     if (motion) read_motion(*motion, d.motion);
     if (auto n = m.get("body")) read_body(*n, d, motion, type);
+    if (type == "mesh")
+        if (auto n = m.get("wear")) {
+            read_wear(*n, d);
+            if (d.wear && d.wear->deform && d.body && d.body->kind == BodyKindDef::Dynamic)
+                error_key(
+                    *n, "wall '" + d.name +
+                            "' has a dynamic body, whose mass properties Bullet keeps fixed: wear "
+                            "deform is only for fixed, prescribed-motion or kinematic mesh walls");
+        }
     s.walls.push_back(std::move(d));
 }
 
