@@ -19,16 +19,21 @@
 //   depth (1e-9 relative: round-off of the closest-point arithmetic);
 // - worn regions: two separate patches found, ranked, with their areas and
 //   centroids (exact);
-// - determinism: wear arrays and particle state bitwise equal on 1 and 2
-//   threads;
+// - outputs: the geometry frame of a wall with wear has the six wear cell
+//   arrays (a wall without wear has none), wear_summary.csv and the
+//   summary.json block list the ranked region;
+// - determinism: wear arrays, deformed vertices and particle state bitwise
+//   equal on 1 and 2 threads;
 // - bad wear keys refused at their line with their key path.
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <random>
 
@@ -39,6 +44,8 @@
 
 namespace grist {
 namespace {
+
+namespace fs = std::filesystem;
 
 constexpr double kR = 0.005, kRho = 2500.0, kG = 9.81;
 const Material kBeads{"beads", kRho, 1.0e8, 0.25};
@@ -333,6 +340,54 @@ TEST(Wear, WornRegionsAreConnectedPatchesRankedByVolume) {
     EXPECT_EQ(worn_regions(wear, Mat3::identity(), Vec3{}).size(), 1u);
 }
 
+// The geometry frame of a wall with wear carries the six wear fields; a wall
+// without wear does not. wear_summary.csv and the summary.json block list
+// the ranked regions (docs/outputs.md).
+TEST(Wear, OutputsCarryTheWearFieldsAndTheRankedRegions) {
+    WearSettings ws;
+    ws.archard_constant = 1e-12;
+    Wall worn = worn_floor(0.05, 4, ws);
+    worn.name = "liner";
+    worn.wear->depth[3] = 2e-6;
+    worn.wear->worn_volume[3] = 2e-6 * worn.mesh->area(3);
+    worn.wear->tangential_energy[3] = 0.25;
+    const Wall plain =
+        Wall::triangle_mesh("plain", tiled_square(0.05, 4), Mat3::identity(), Vec3{});
+    const fs::path dir =
+        fs::temp_directory_path() / ("grist_wear_out_" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir);
+    auto read = [](const fs::path& p) {
+        std::ifstream in(p);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    output::write_mesh_vtp(dir / "worn.vtp", worn, 0.5);
+    output::write_mesh_vtp(dir / "plain.vtp", plain, 0.5);
+    const std::string a = read(dir / "worn.vtp"), b = read(dir / "plain.vtp");
+    for (const char* name : {"archard_depth", "worn_volume", "normal_energy", "tangential_energy",
+                             "cumulative_normal_force", "cumulative_tangential_force"}) {
+        const std::string key = std::string("Name=\"") + name + "\"";
+        EXPECT_NE(a.find(key), std::string::npos) << name;
+        EXPECT_EQ(b.find(key), std::string::npos) << name;
+    }
+    const auto summary = output::summarize_wear({worn, plain});
+    ASSERT_EQ(summary.size(), 1u);
+    output::write_wear_summary_csv(dir / "wear_summary.csv", summary);
+    const std::string csv = read(dir / "wear_summary.csv");
+    EXPECT_EQ(csv.substr(0, csv.find('\n')),
+              "wall,rank,ranked_by,triangles,centroid_x,centroid_y,centroid_z,area,max_depth,mean_"
+              "depth,worn_volume,"
+              "normal_energy,tangential_energy");
+    EXPECT_NE(csv.find("\nliner,1,archard_depth,1,"), std::string::npos) << csv;
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2);
+    const std::string json = output::wear_summary_json(summary).dump();
+    EXPECT_NE(json.find("\"liner\""), std::string::npos);
+    EXPECT_NE(json.find("\"max_depth\": 1.9999999999999999e-06"), std::string::npos) << json;
+    EXPECT_NE(output::wear_summary_text(summary).find("liner: max depth 2e-06 m"),
+              std::string::npos);
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+}
+
 std::vector<double> wear_run(int threads) {
     omp_set_num_threads(threads);
     InteractionDef def;
@@ -385,8 +440,6 @@ TEST(Determinism, WearOneAndTwoThreadsBitwiseIdentical) {
 }
 
 // ------------------------------------------------------------ scene keys
-
-namespace fs = std::filesystem;
 
 const std::string kWearScene = R"(grist: 1
 domain: {min: [-1, -1, -1], max: [1, 1, 1]}
