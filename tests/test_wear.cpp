@@ -280,6 +280,46 @@ TEST(Wear, DeformationMovesVerticesByTheDepthAndContactsStillWork) {
     EXPECT_GT(worn.particles.position[0].z, kR - d - 0.01 * kR);
 }
 
+// During a run: each automatic deformation puts the vertices where the rule
+// puts them for the depth worn up to that step (exact), at most once per
+// deform_interval, and the sliding sphere stays in contact.
+TEST(Wear, AutomaticDeformationFollowsTheWornDepth) {
+    InteractionDef def;
+    def.restitution = 0.3;
+    def.friction = 0.5;
+    WearSettings ws;
+    ws.archard_constant = 1e-6;  // accelerated: micrometres in milliseconds
+    ws.deform = true;
+    ws.deform_interval = 1e-3;
+    const double m = testing::sphere_mass(kR, kRho);
+    const double overlap =
+        std::pow(3.0 * m * kG / (4.0 * e_star_of(def) * std::sqrt(kR)), 2.0 / 3.0);
+    System s = one_sphere(def, worn_floor(0.05, 20, ws), {-0.02, 0.0013, kR - overlap}, {0.4, 0, 0},
+                          2e-6, {0.5 * kG, 0, -kG}, true);
+    std::uint64_t seen = 0;
+    double last_time = 0.0;
+    for (int k = 0; k < 10000; ++k) {
+        const MeshWear before = *s.walls[0].wear;  // the depth the next deformation uses
+        ASSERT_TRUE(s.step());
+        const MeshWear& w = *s.walls[0].wear;
+        if (w.deformations == seen) continue;
+        ++seen;
+        EXPECT_GE(s.time - last_time, ws.deform_interval * (1.0 - 1e-6));
+        last_time = s.time;
+        const std::vector<Vec3> expected = move_worn_vertices(before);
+        const std::vector<Vec3>& got = s.walls[0].mesh->vertices();
+        ASSERT_EQ(expected.size(), got.size());
+        for (std::size_t v = 0; v < got.size(); ++v)
+            ASSERT_EQ(std::memcmp(&got[v], &expected[v], sizeof(Vec3)), 0);
+        EXPECT_GT(s.active_wall_contacts(), 0u);
+    }
+    std::printf("automatic deformation: %llu deformations, max vertex move %.3e m, sphere z %.9f\n",
+                static_cast<unsigned long long>(seen), s.walls[0].wear->max_vertex_move,
+                s.particles.position[0].z);
+    EXPECT_GE(seen, 15u);  // 0.02 s at one per 1e-3 s
+    EXPECT_GT(s.walls[0].wear->max_vertex_move, 0.0);
+}
+
 // The closed-mesh properties follow the moved vertices.
 TEST(Wear, MovedMeshRecomputesNormalsAndMassProperties) {
     // Unit cube, outward normals.
