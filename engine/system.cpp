@@ -88,6 +88,7 @@ void System::initialize() {
     for (ParticleId pid : particles.id) next_id_ = std::max(next_id_, pid + 1);
     rebuild(true);
     compute_forces(0.0);
+    if (!bonds.empty()) bonds.apply(particles, 0.0, parallel_);
 }
 
 void System::force_rebuild(bool resort) { rebuild(resort); }
@@ -181,6 +182,12 @@ bool System::step() {
         rebuild_mesh_groups(max_disp);
     }
     compute_forces(dt, /*forces_preset=*/true, /*defer_wall_gather=*/true);
+    if (bonds.enabled()) {
+        // Bonds made at this step's end start with zero force and take their
+        // first increment next step (force-laws.md 6.5).
+        bonds.apply(P, dt, parallel_);
+        bonds.form_due(P, time);
+    }
 
     // Each particle adds its wall contacts in slot order (what compute_forces
     // would have done in a pass of its own), then the closing half kick.
@@ -384,6 +391,7 @@ void System::rebuild(bool resort) {
     }
 
     carry_mesh_history(mesh_history);
+    bonds.resolve(P);  // bonds follow their particles' new indices
 
     reference_position_ = P.position;
     reference_time_ = time;

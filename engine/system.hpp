@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "bonds.hpp"
 #include "contacts.hpp"
 #include "materials.hpp"
 #include "particles.hpp"
@@ -51,6 +52,9 @@ public:
     Vec3 gravity{0, 0, -9.81};
     Domain domain;
     NeighborSettings neighbor;
+    // Bonded particles (force-laws.md 6.5); empty and skipped unless some
+    // material pair has a bond block.
+    BondStore bonds;
     double dt = 1e-5;
     // Below this many particles every loop runs on one thread: waking a second
     // costs more than it saves. Which thread runs what never changes the

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 namespace grist::scene {
@@ -402,6 +403,27 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         defined[a * nm + b] = defined[b * nm + a] = 1;
     }
     system.table = InteractionTable(system.materials, defs);
+    // Bonded particles (force-laws.md 6.5): the engine store stays disabled
+    // unless some pair has a bond block.
+    std::vector<BondParams> bond_params(nm * nm);
+    bool any_bond = false;
+    for (const InteractionDefScene& d : scene.interactions) {
+        if (!d.bond) continue;
+        any_bond = true;
+        BondParams b;
+        b.enabled = true;
+        b.radius_ratio = d.bond->radius_ratio;
+        b.contact_radius_ratio = d.bond->contact_radius_ratio;
+        b.normal_stiffness = d.bond->normal_stiffness;
+        b.shear_stiffness = d.bond->shear_stiffness;
+        b.normal_strength = d.bond->normal_strength;
+        b.shear_strength = d.bond->shear_strength;
+        b.formation_time = d.bond->formation_time;
+        const std::uint16_t a = material_index(built.material_names, d.material_a);
+        const std::uint16_t c = material_index(built.material_names, d.material_b);
+        bond_params[a * nm + c] = bond_params[c * nm + a] = b;
+    }
+    if (any_bond) system.bonds.configure(nm, std::move(bond_params));
     system.gravity = scene.gravity;
     system.domain = Domain{scene.domain_min, scene.domain_max};
     system.neighbor.sort_every = scene.sort_every;
@@ -537,6 +559,32 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
 
     built.estimate = estimate_time_step(system.materials, system.table, species, wall_materials,
                                         estimate_impact_speed(scene));
+    if (system.bonds.enabled()) {
+        // A bond is a spring too: its half period (bonds.hpp bond_period, the
+        // smallest species sphere) counts like a contact time in the rules of
+        // timestep.hpp.
+        for (const SpeciesExtent& sa : species)
+            for (const SpeciesExtent& sb : species) {
+                const BondParams& b = system.bonds.params(sa.material, sb.material);
+                if (!b.enabled) continue;
+                const double r = std::min(sa.min_radius, sb.min_radius);
+                auto mass = [](const SpeciesExtent& e, const std::vector<Material>& mats) {
+                    return mats[e.material].density * (4.0 / 3.0) * std::numbers::pi *
+                           e.min_radius * e.min_radius * e.min_radius;
+                };
+                const double period = bond_period(
+                    b, std::min(mass(sa, system.materials), mass(sb, system.materials)), r);
+                if (!(period < built.estimate.contact_time)) continue;
+                built.estimate.contact_time = period;
+                built.estimate.contact_pair = built.material_names[sa.material] + "-" +
+                                              built.material_names[sb.material] + " (bond)";
+            }
+        built.estimate.recommended =
+            std::min(kRecommendedRayleighFraction * built.estimate.rayleigh,
+                     built.estimate.contact_time / kRecommendedContactDivisor);
+        built.estimate.limit = std::min(kLimitRayleighFraction * built.estimate.rayleigh,
+                                        built.estimate.contact_time / kLimitContactDivisor);
+    }
     built.dt_auto = !scene.dt.has_value();
     if (scene.dt) {
         system.dt = *scene.dt;

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "bond_output.hpp"
 #include "build_system.hpp"
 #include "factories.hpp"
 #include "mesh_output.hpp"
@@ -90,6 +91,13 @@ void check_output_names(const Scene& scene) {
 const std::vector<std::string> kSeriesColumns = {"time", "particles", "kinetic_energy", "contacts",
                                                   "max_overlap_over_radius"};
 
+// series.csv columns: the bond counts follow only in scenes with bonds.
+std::vector<std::string> series_columns(const System& dem) {
+    std::vector<std::string> columns = kSeriesColumns;
+    if (dem.bonds.enabled()) columns.insert(columns.end(), {"bonds_intact", "bonds_broken"});
+    return columns;
+}
+
 // Walls that move (prescribed motion or a Bullet body) also get their
 // origin's position and velocity in walls.csv.
 bool wall_moves(const Wall& w) { return w.externally_driven || w.profile.moving() || w.motion.moving(); }
@@ -112,15 +120,17 @@ bool has_column(const std::vector<std::string>& columns, const std::string& c) {
 // its columns; throws a located BuildError when neither does.
 std::string plot_source(const PlotDef& plot, const System& dem) {
     const std::vector<std::string> walls = wall_csv_columns(dem);
-    for (const auto& [file, columns] : {std::pair{"series.csv", kSeriesColumns}, std::pair{"walls.csv", walls}}) {
+    const std::vector<std::string> series = series_columns(dem);
+    for (const auto& [file, columns] :
+         {std::pair{"series.csv", series}, std::pair{"walls.csv", walls}}) {
         bool all = has_column(columns, plot.x);
         for (const std::string& y : plot.y) all = all && has_column(columns, y);
         if (all) return file;
     }
     std::string missing;
     for (const std::string& c : plot.y)
-        if (!has_column(kSeriesColumns, c) && !has_column(walls, c)) missing += " '" + c + "'";
-    if (!has_column(kSeriesColumns, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
+        if (!has_column(series, c) && !has_column(walls, c)) missing += " '" + c + "'";
+    if (!has_column(series, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
     std::string known;
     for (const std::string& c : walls) known += " " + c;
     throw BuildError(plot.where, missing.empty()
@@ -173,13 +183,15 @@ void remove_previous_outputs(const fs::path& dir, const std::vector<PlotDef>& pl
     std::error_code ec;
     for (const PlotDef& p : plots)
         for (const char* suffix : {"", ".tmp", ".tmp.gp", ".tmp.log"}) fs::remove(dir / (p.file + suffix), ec);
-    for (const std::string name : {"summary.json", "particles.pvd", "geometry.pvd", "series.csv", "walls.csv",
-                                   "kinetic_energy.png", "final_particles.csv"})
+    for (const std::string name :
+         {"summary.json", "particles.pvd", "geometry.pvd", "bonds.pvd", "series.csv", "walls.csv",
+          "kinetic_energy.png", "final_particles.csv"})
         for (const char* suffix : {"", ".tmp"}) fs::remove(dir / (name + suffix), ec);
     for (const char* name : {"kinetic_energy.png.tmp.gp", "kinetic_energy.png.tmp.log"})
         fs::remove(dir / name, ec);
     fs::remove_all(dir / "particles", ec);
     fs::remove_all(dir / "geometry", ec);
+    fs::remove_all(dir / "bonds", ec);
 }
 
 std::string nonfinite_message(const NonFiniteReport& r) {
@@ -306,7 +318,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     output::write_json(out / "summary.json", running);
 
     output::PvdSeries pvd(out / "particles.pvd");
-    output::TimeSeriesCsv series(out / "series.csv", kSeriesColumns);
+    output::TimeSeriesCsv series(out / "series.csv", series_columns(dem));
     std::vector<std::uint8_t> moving_walls;
     for (const Wall& w : dem.walls) moving_walls.push_back(wall_moves(w));
     output::TimeSeriesCsv wall_series(out / "walls.csv", wall_csv_columns(dem));
@@ -316,6 +328,11 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     if (any_mesh) {
         fs::create_directories(out / "geometry");
         geometry_pvd.emplace(out / "geometry.pvd");
+    }
+    std::optional<output::PvdSeries> bonds_pvd;
+    if (dem.bonds.enabled()) {
+        fs::create_directories(out / "bonds");
+        bonds_pvd.emplace(out / "bonds.pvd");
     }
 
     int frame = 0;
@@ -337,14 +354,24 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                 geometry_pvd->add(dem.time, file, part++);
             }
         }
+        if (bonds_pvd) {
+            std::snprintf(name, sizeof name, "bonds/bonds_%06d.vtp", frame - 1);
+            output::write_bonds_vtp(out / name, dem.bonds, dem.particles, dem.time);
+            bonds_pvd->add(dem.time, name);
+        }
         last_frame_time = dem.time;
     };
     double last_log_time = -1.0;
     auto log_row = [&]() {
         last_log_time = dem.time;
-        series.add_row({dem.time, static_cast<double>(dem.particles.size()), dem.kinetic_energy(),
-                        static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
-                        dem.current_max_overlap_ratio()});
+        std::vector<double> values{
+            dem.time, static_cast<double>(dem.particles.size()), dem.kinetic_energy(),
+            static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
+            dem.current_max_overlap_ratio()};
+        if (dem.bonds.enabled())
+            values.insert(values.end(), {static_cast<double>(dem.bonds.size()),
+                                         static_cast<double>(dem.bonds.broken_count())});
+        series.add_row(values);
         std::vector<double> row{dem.time};
         for (std::size_t k = 0; k < dem.walls.size(); ++k) {
             const Wall& w = dem.walls[k];
@@ -496,6 +523,11 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         summary.set("neighbor_rebuilds", static_cast<std::uint64_t>(dem.rebuild_count()));
         summary.set("mesh_candidate_rebuilds", static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
         summary.set("frames", static_cast<std::int64_t>(frame));
+        if (dem.bonds.enabled()) {
+            summary.set("bonds_formed", dem.bonds.formed_count());
+            summary.set("bonds_intact", static_cast<std::uint64_t>(dem.bonds.size()));
+            summary.set("bonds_broken", dem.bonds.broken_count());
+        }
         output::write_json(out / "summary.json", summary);
 
         if (!failure.empty()) {
@@ -508,6 +540,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                         status.c_str(), static_cast<unsigned long long>(done), dem.particles.size(),
                         particle_steps / std::max(loop_seconds, 1e-12), threads, loop_seconds);
             std::string extra = geometry_pvd ? ", geometry.pvd (ParaView)" : "";
+            if (bonds_pvd) extra += ", bonds.pvd (ParaView)";
             if (plotted) extra += ", kinetic_energy.png";
             for (const std::string& f : written_plots) extra += ", " + f;
             std::printf("outputs in %s: particles.pvd (ParaView), series.csv, walls.csv, summary.json%s\n",

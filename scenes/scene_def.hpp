@@ -35,6 +35,17 @@ enum class LawKind { HertzMindlin, LinearSpring, HystereticSpring, RockyLinearHy
 enum class AdhesionKind { None, Constant, Linear };
 enum class RollingKind { Cdt, Rvd, Epsd };
 
+// interactions[].bond: bonded particles (force-laws.md 6.5).
+struct BondDefScene {
+    double radius_ratio = 1.0;          // R_B / min(R_i, R_j), (0, 1]
+    double contact_radius_ratio = 1.0;  // bonded when |d| < ratio (R_i + R_j), >= 1
+    double normal_stiffness = 0.0;      // S_n, N/m^3 > 0
+    double shear_stiffness = 0.0;       // S_t, N/m^3 > 0
+    double normal_strength = 0.0;       // sigma_max, Pa > 0
+    double shear_strength = 0.0;        // tau_max, Pa > 0
+    double formation_time = 0.0;        // t_bond, s, in [0, duration)
+};
+
 struct InteractionDefScene {
     std::string material_a, material_b;
     LawKind law = LawKind::HertzMindlin;
@@ -64,6 +75,7 @@ struct InteractionDefScene {
     double adhesion_stiffness_ratio = 0.0;          // k_a in [0, 1] (linear)
     // JKR (6.7).
     double surface_energy = 0.0;                    // gamma, J/m^2 >= 0
+    std::optional<BondDefScene> bond;               // bonded particles (6.5), any law
     SourceLocation where;
 };
 

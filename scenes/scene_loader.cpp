@@ -295,6 +295,7 @@ class Loader {
     void read_neighbor(const Val& v, Scene& s);
     void read_materials(const Val& v, Scene& s);
     void read_interactions(const Val& v, Scene& s);
+    void read_bond(const Val& v, const Scene& s, InteractionDefScene& d);
     void read_wall(const Val& item, std::size_t k, Scene& s);
     void read_mesh(MapReader& m, WallDef& d);
     void read_motion(const Val& v, MotionDef& m);
@@ -748,7 +749,7 @@ void Loader::read_interactions(const Val& v, Scene& s) {
                       "tangential_stiffness_factor", "unloading_floor", "reload_stiffness",
                       "tangential_stiffness_ratio", "cohesion_energy_density", "tangential_model",
                       "dynamic_friction", "adhesion", "adhesion_distance", "adhesion_force_fraction",
-                      "adhesion_stiffness_ratio", "surface_energy"});
+                      "adhesion_stiffness_ratio", "surface_energy", "bond"});
         InteractionDefScene d;
         d.where = location(item.key_mark, item.path);
         if (auto mv = m.require("materials", "the two material names, e.g. [glass, steel]")) {
@@ -920,8 +921,52 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         } else if (law && *law == "jkr") {
             error_key(*m.get("law"), "law jkr needs surface_energy (J/m^2, >= 0; 0 is Hertz-Mindlin)");
         }
+        if (auto n = m.get("bond")) read_bond(*n, s, d);
         s.interactions.push_back(std::move(d));
     }
+}
+
+// interactions[].bond (force-laws.md 6.5): the four stiffness and strength
+// values are required, the ratios and the formation time have defaults.
+void Loader::read_bond(const Val& v, const Scene& s, InteractionDefScene& d) {
+    const std::string expected =
+        "a bond map with normal_stiffness, shear_stiffness, normal_strength, shear_strength and "
+        "optionally radius_ratio, contact_radius_ratio, formation_time";
+    MapReader m(*this, v, expected);
+    if (!m.ok()) return;
+    m.check_keys({"radius_ratio", "contact_radius_ratio", "normal_stiffness", "shear_stiffness",
+                  "normal_strength", "shear_strength", "formation_time"});
+    BondDefScene b;
+    if (auto n = m.get("radius_ratio"))
+        if (auto x = interval(*n, 0.0, false, 1.0, true)) b.radius_ratio = *x;
+    if (auto n = m.get("contact_radius_ratio")) {
+        if (auto x = number(*n, "a number >= 1")) {
+            if (*x >= 1.0)
+                b.contact_radius_ratio = *x;
+            else
+                error_at(*n, "contact_radius_ratio " + n->node.Scalar() +
+                                 " must be >= 1 (it multiplies the particle radii; 1 bonds "
+                                 "touching particles only)");
+        }
+    }
+    if (auto n = m.require("normal_stiffness", "S_n, N/m^3 > 0"))
+        if (auto x = positive(*n, "N/m^3")) b.normal_stiffness = *x;
+    if (auto n = m.require("shear_stiffness", "S_t, N/m^3 > 0"))
+        if (auto x = positive(*n, "N/m^3")) b.shear_stiffness = *x;
+    if (auto n = m.require("normal_strength", "sigma_max, Pa > 0"))
+        if (auto x = positive(*n, "Pa")) b.normal_strength = *x;
+    if (auto n = m.require("shear_strength", "tau_max, Pa > 0"))
+        if (auto x = positive(*n, "Pa")) b.shear_strength = *x;
+    if (auto n = m.get("formation_time")) {
+        if (auto x = non_negative(*n, "s")) {
+            b.formation_time = *x;
+            if (s.duration > 0.0 && *x >= s.duration)
+                error_at(*n, "formation_time " + n->node.Scalar() +
+                                 " s is not before the end of the run (time.duration = " +
+                                 num_text(s.duration) + " s): no bond would ever form");
+        }
+    }
+    d.bond = b;
 }
 
 void Loader::read_rotation(const Val& v, MotionDef& md) {
