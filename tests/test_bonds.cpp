@@ -8,13 +8,18 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
+#include <random>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "rng.hpp"
+#include "runner.hpp"
 #include "scene_loader.hpp"
 #include "system.hpp"
 #include "test_support.hpp"
@@ -128,6 +133,36 @@ TEST(Bonds, PureTwistBreaksAtItsMoment) {
     EXPECT_LT(std::fabs(r.last_twist), 1.570796e-2 + 1e-8);
     EXPECT_GT(std::fabs(r.last_twist), 1.570796e-2 - rate * dt - 1e-8);
     EXPECT_EQ(r.last_bending, 0.0);
+}
+
+// 6.5: the bond acts in addition to the pair's contact law. A bonded pair
+// pushed together (Hertz overlap growing) receives Hertz-Mindlin plus the
+// bond's compressive f_n = S_n A |v_n| t: the force on j of the bonded run
+// minus that of an unbonded twin is f_n n, to rounding (1e-9 relative).
+TEST(Bonds, ActInAdditionToTheContactLaw) {
+    const double dt = 1e-6;
+    System bonded = held_pair(Vec3{0.01, 0, 0}, Vec3{}, Vec3{}, Vec3{}, dt);
+    System plain = testing::make_system({kBeads}, InteractionDef{}, dt, 1e-4);
+    plain.add_sphere(Vec3{0, 0, 0}, Vec3{0.01, 0, 0}, Vec3{}, kR, 0);
+    plain.add_sphere(Vec3{2 * kR, 0, 0}, Vec3{}, Vec3{}, kR, 0);
+    for (std::size_t p = 0; p < 2; ++p)
+        plain.particles.inv_mass[p] = plain.particles.inv_inertia[p] = 0.0;
+    plain.initialize();
+    for (int k = 0; k < 200; ++k) {
+        ASSERT_TRUE(bonded.step());
+        ASSERT_TRUE(plain.step());
+    }
+    ASSERT_EQ(bonded.bonds.size(), 1u);
+    const double fn = bonded.bonds.normal_force[0];
+    EXPECT_NEAR(fn, 5e11 * bond_area(kR) * 0.01 * 199 * dt,
+                1e-9 * fn);  // 199 increments after formation
+    const std::size_t j = bonded.particles.id[0] == 1 ? 0 : 1;
+    const Vec3 plain_j = plain.particles.force[plain.particles.id[0] == 1 ? 0 : 1];
+    EXPECT_GT(plain_j.x, 1e-4);  // Hertz-Mindlin pushes j away from i (+x)
+    const Vec3 extra = bonded.particles.force[j] - plain_j;
+    EXPECT_NEAR(extra.x, fn, 1e-9 * fn);
+    EXPECT_EQ(extra.y, 0.0);
+    EXPECT_EQ(extra.z, 0.0);
 }
 
 // 8.9 cantilever: n = 5 bonds, R = R_B = 1 mm, L = 2 mm, sphere 0 clamped,
@@ -326,6 +361,82 @@ std::string replaced(std::string text, const std::string& from, const std::strin
     const auto at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+std::string file_text(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+std::size_t count_of(const std::string& text, const std::string& needle) {
+    std::size_t n = 0;
+    for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+    return n;
+}
+
+// docs/outputs.md: a scene with bonds writes bonds.pvd with one frame per
+// particle frame (lines = the intact bonds), series.csv's bond columns and
+// summary.json's counts; the same scene without its bond block writes none
+// of them.
+TEST(BondOutputs, WrittenOnlyForScenesWithBonds) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::temp_directory_path() / ("grist_bondtest_" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir);
+    const std::string scene_path =
+        std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/bonded_agglomerate.yaml";
+    scene::RunOptions options;
+    options.threads = 1;
+    options.quiet = true;
+    options.overrides = {"time.duration=0.004", "output.every=0.002", "output.plot=false",
+                         "particles.grains.fill.count=200"};
+    options.out_dir = (dir / "bonded").string();
+    ASSERT_EQ(scene::run_scene(scene_path, options), scene::kExitOk);
+    const fs::path out = dir / "bonded";
+    const std::string pvd = file_text(out / "bonds.pvd");
+    EXPECT_EQ(count_of(pvd, "<DataSet "), 3u);  // t = 0, 2 ms, 4 ms, as particles.pvd
+    EXPECT_EQ(count_of(file_text(out / "particles.pvd"), "<DataSet "), 3u);
+    EXPECT_NE(file_text(out / "bonds" / "bonds_000000.vtp").find("NumberOfLines=\"0\""),
+              std::string::npos);
+    const std::string summary = file_text(out / "summary.json");
+    const auto number_after = [&](const std::string& key) {
+        const auto at = summary.find("\"" + key + "\": ");
+        return at == std::string::npos ? -1.0 : std::stod(summary.substr(at + key.size() + 4));
+    };
+    const double formed = number_after("bonds_formed"), intact = number_after("bonds_intact");
+    EXPECT_GT(formed, 20.0);
+    EXPECT_EQ(formed, intact + number_after("bonds_broken"));
+    const std::string last = file_text(out / "bonds" / "bonds_000002.vtp");
+    EXPECT_NE(last.find("NumberOfLines=\"" + std::to_string(static_cast<long>(intact)) + "\""),
+              std::string::npos);
+    for (const char* array :
+         {"normal_force", "shear_force", "normal_stress", "shear_stress", "utilisation"})
+        EXPECT_NE(last.find(std::string("Name=\"") + array + "\""), std::string::npos) << array;
+    const std::string series = file_text(out / "series.csv");
+    EXPECT_EQ(
+        series.substr(0, series.find('\n')),
+        "time,particles,kinetic_energy,contacts,max_overlap_over_radius,bonds_intact,bonds_broken");
+    for (const auto& entry : fs::recursive_directory_iterator(out))
+        EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
+
+    // Without the bond block (and its plot): no bond outputs at all.
+    std::string text = file_text(scene_path);
+    text.erase(text.find("    bond:\n"),
+               text.find("  - {materials: [rock, steel]") - text.find("    bond:\n"));
+    const auto plot = text.find("    - {file: broken_bonds.png");
+    text.erase(plot, text.find('\n', plot) + 1 - plot);
+    std::ofstream(dir / "plain.yaml") << text;
+    options.out_dir = (dir / "plain").string();
+    ASSERT_EQ(scene::run_scene((dir / "plain.yaml").string(), options), scene::kExitOk);
+    EXPECT_FALSE(fs::exists(dir / "plain" / "bonds.pvd"));
+    EXPECT_FALSE(fs::exists(dir / "plain" / "bonds"));
+    EXPECT_EQ(file_text(dir / "plain" / "summary.json").find("bonds_"), std::string::npos);
+    const std::string plain_series = file_text(dir / "plain" / "series.csv");
+    EXPECT_EQ(plain_series.substr(0, plain_series.find('\n')),
+              "time,particles,kinetic_energy,contacts,max_overlap_over_radius");
+    fs::remove_all(dir);
 }
 
 TEST(BondKeys, GoodBlockLoads) {
