@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "build_system.hpp"
 #include "rng.hpp"
 #include "runner.hpp"
 #include "scene_loader.hpp"
@@ -462,6 +463,24 @@ struct BadBond {
 
 // One class of bad input each: range of each value, a missing required
 // key, an unknown key, a non-map block, a formation time after the run.
+// bonds.hpp bond_period: with dt auto, the bond's half period pi / omega,
+// omega^2 = max(2 S_n, 7 S_t) A / m (force-laws.md section 4 mass factors),
+// counts like a contact time: dt = min(0.2 dt_R, t / 40), limit t / 10.
+TEST(BondKeys, BondPeriodSetsTheTimeStep) {
+    const scene::Scene s = scene::parse_scene(kBondScene, "bonds.yaml");
+    coupling::Simulation sim;
+    const scene::BuiltScene built = scene::build_simulation(s, sim);
+    const double m = 2500.0 * (4.0 / 3.0) * std::numbers::pi * 1e-9;                 // r = 1 mm
+    const double area = std::numbers::pi * 0.8e-3 * 0.8e-3;                          // R_B = 0.8 r
+    const double omega = std::sqrt(std::max(2.0 * 1.0e10, 7.0 * 4.0e9) * area / m);  // 7 S_t wins
+    const double period = std::numbers::pi / omega;
+    EXPECT_NEAR(built.estimate.contact_time, period, 1e-12 * period);
+    EXPECT_EQ(built.estimate.contact_pair, "rock-rock (bond)");
+    EXPECT_NEAR(sim.dem.dt, std::min(0.2 * built.estimate.rayleigh, period / 40.0), 1e-12 * period);
+    EXPECT_NEAR(built.estimate.limit, std::min(built.estimate.rayleigh, period / 10.0),
+                1e-12 * period);
+}
+
 TEST(BondKeys, BadValuesAreRefusedAtTheirLine) {
     const BadBond cases[] = {
         {"radius_ratio: 0.8", "radius_ratio: 1.5", "interactions[0].bond.radius_ratio",
