@@ -15,6 +15,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "bond_output.hpp"
 #include "build_system.hpp"
 #include "factories.hpp"
 #include "mesh_output.hpp"
@@ -90,6 +91,13 @@ void check_output_names(const Scene& scene) {
 const std::vector<std::string> kSeriesColumns = {"time", "particles", "kinetic_energy", "contacts",
                                                   "max_overlap_over_radius"};
 
+// series.csv columns: the bond counts follow only in scenes with bonds.
+std::vector<std::string> series_columns(const System& dem) {
+    std::vector<std::string> columns = kSeriesColumns;
+    if (dem.bonds.enabled()) columns.insert(columns.end(), {"bonds_intact", "bonds_broken"});
+    return columns;
+}
+
 // Walls that move (prescribed motion or a Bullet body) also get their
 // origin's position and velocity in walls.csv.
 bool wall_moves(const Wall& w) { return w.externally_driven || w.profile.moving() || w.motion.moving(); }
@@ -112,7 +120,9 @@ bool has_column(const std::vector<std::string>& columns, const std::string& c) {
 // its columns; throws a located BuildError when neither does.
 std::string plot_source(const PlotDef& plot, const System& dem) {
     const std::vector<std::string> walls = wall_csv_columns(dem);
-    for (const auto& [file, columns] : {std::pair{"series.csv", kSeriesColumns}, std::pair{"walls.csv", walls}}) {
+    const std::vector<std::string> series = series_columns(dem);
+    for (const auto& [file, columns] :
+         {std::pair{"series.csv", series}, std::pair{"walls.csv", walls}}) {
         bool all = has_column(columns, plot.x);
         for (const std::string& y : plot.y) all = all && has_column(columns, y);
         for (const std::string& x : plot.x_each) all = all && has_column(columns, x);
@@ -120,10 +130,10 @@ std::string plot_source(const PlotDef& plot, const System& dem) {
     }
     std::string missing;
     for (const std::string& c : plot.y)
-        if (!has_column(kSeriesColumns, c) && !has_column(walls, c)) missing += " '" + c + "'";
-    if (!has_column(kSeriesColumns, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
+        if (!has_column(series, c) && !has_column(walls, c)) missing += " '" + c + "'";
+    if (!has_column(series, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
     for (std::size_t k = 1; k < plot.x_each.size(); ++k)
-        if (!has_column(kSeriesColumns, plot.x_each[k]) && !has_column(walls, plot.x_each[k]))
+        if (!has_column(series, plot.x_each[k]) && !has_column(walls, plot.x_each[k]))
             missing += " '" + plot.x_each[k] + "'";
     std::string known;
     for (const std::string& c : walls) known += " " + c;
@@ -178,13 +188,14 @@ void remove_previous_outputs(const fs::path& dir, const std::vector<PlotDef>& pl
     for (const PlotDef& p : plots)
         for (const char* suffix : {"", ".tmp", ".tmp.gp", ".tmp.log"}) fs::remove(dir / (p.file + suffix), ec);
     for (const std::string name :
-         {"summary.json", "particles.pvd", "geometry.pvd", "series.csv", "walls.csv",
+         {"summary.json", "particles.pvd", "geometry.pvd", "bonds.pvd", "series.csv", "walls.csv",
           "kinetic_energy.png", "final_particles.csv", "wear_summary.csv"})
         for (const char* suffix : {"", ".tmp"}) fs::remove(dir / (name + suffix), ec);
     for (const char* name : {"kinetic_energy.png.tmp.gp", "kinetic_energy.png.tmp.log"})
         fs::remove(dir / name, ec);
     fs::remove_all(dir / "particles", ec);
     fs::remove_all(dir / "geometry", ec);
+    fs::remove_all(dir / "bonds", ec);
 }
 
 std::string nonfinite_message(const NonFiniteReport& r) {
@@ -311,7 +322,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     output::write_json(out / "summary.json", running);
 
     output::PvdSeries pvd(out / "particles.pvd");
-    output::TimeSeriesCsv series(out / "series.csv", kSeriesColumns);
+    output::TimeSeriesCsv series(out / "series.csv", series_columns(dem));
     std::vector<std::uint8_t> moving_walls;
     for (const Wall& w : dem.walls) moving_walls.push_back(wall_moves(w));
     output::TimeSeriesCsv wall_series(out / "walls.csv", wall_csv_columns(dem));
@@ -321,6 +332,11 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     if (any_mesh) {
         fs::create_directories(out / "geometry");
         geometry_pvd.emplace(out / "geometry.pvd");
+    }
+    std::optional<output::PvdSeries> bonds_pvd;
+    if (dem.bonds.enabled()) {
+        fs::create_directories(out / "bonds");
+        bonds_pvd.emplace(out / "bonds.pvd");
     }
 
     int frame = 0;
@@ -342,14 +358,24 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                 geometry_pvd->add(dem.time, file, part++);
             }
         }
+        if (bonds_pvd) {
+            std::snprintf(name, sizeof name, "bonds/bonds_%06d.vtp", frame - 1);
+            output::write_bonds_vtp(out / name, dem.bonds, dem.particles, dem.time);
+            bonds_pvd->add(dem.time, name);
+        }
         last_frame_time = dem.time;
     };
     double last_log_time = -1.0;
     auto log_row = [&]() {
         last_log_time = dem.time;
-        series.add_row({dem.time, static_cast<double>(dem.particles.size()), dem.kinetic_energy(),
-                        static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
-                        dem.current_max_overlap_ratio()});
+        std::vector<double> values{
+            dem.time, static_cast<double>(dem.particles.size()), dem.kinetic_energy(),
+            static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
+            dem.current_max_overlap_ratio()};
+        if (dem.bonds.enabled())
+            values.insert(values.end(), {static_cast<double>(dem.bonds.size()),
+                                         static_cast<double>(dem.bonds.broken_count())});
+        series.add_row(values);
         std::vector<double> row{dem.time};
         for (std::size_t k = 0; k < dem.walls.size(); ++k) {
             const Wall& w = dem.walls[k];
@@ -524,6 +550,11 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         summary.set("mesh_candidate_rebuilds", static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
         summary.set("frames", static_cast<std::int64_t>(frame));
         if (!wear.empty()) summary.set("wear", output::wear_summary_json(wear));
+        if (dem.bonds.enabled()) {
+            summary.set("bonds_formed", dem.bonds.formed_count());
+            summary.set("bonds_intact", static_cast<std::uint64_t>(dem.bonds.size()));
+            summary.set("bonds_broken", dem.bonds.broken_count());
+        }
         output::write_json(out / "summary.json", summary);
 
         if (!failure.empty()) {
@@ -536,6 +567,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                         status.c_str(), static_cast<unsigned long long>(done), dem.particles.size(),
                         particle_steps / std::max(loop_seconds, 1e-12), threads, loop_seconds);
             std::string extra = geometry_pvd ? ", geometry.pvd (ParaView)" : "";
+            if (bonds_pvd) extra += ", bonds.pvd (ParaView)";
             if (plotted) extra += ", kinetic_energy.png";
             for (const std::string& f : written_plots) extra += ", " + f;
             if (!wear.empty()) {
