@@ -1,6 +1,6 @@
 # engine: the DEM itself (particles, materials, contact laws, neighbour search,
 # walls, integrator, time-step rules, particle factories). Uses geometry only.
 add_library(grist_engine
-  particles.cpp materials.cpp walls.cpp system.cpp timestep.cpp factories.cpp motion.cpp)
+  particles.cpp materials.cpp walls.cpp system.cpp timestep.cpp factories.cpp motion.cpp heat.cpp)
 target_include_directories(grist_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grist_engine PUBLIC grist_geometry OpenMP::OpenMP_CXX PRIVATE grist_warnings)

@@ -217,7 +217,7 @@ std::size_t fill_region(System& system, const FillRequest& req, Rng& rng) {
             if (!req.region.sample_centre(r, rng, x)) break;
             if (grid.overlaps(x, r) || system.overlaps_wall(x, r)) continue;
             grid.add(x, r);
-            system.add_sphere(x, req.velocity, Vec3{}, r, req.material);
+            system.add_sphere(x, req.velocity, Vec3{}, r, req.material, req.temperature);
             done = true;
         }
         if (!done) {
@@ -257,7 +257,8 @@ void StreamInserter::operator()(System& system) {
             continue;
         }
         grid.add(x, next_radius_);
-        system.add_sphere(x, request_.velocity, Vec3{}, next_radius_, request_.material);
+        system.add_sphere(x, request_.velocity, Vec3{}, next_radius_, request_.material,
+                          request_.temperature);
         due_mass_ -= density * sphere_volume(next_radius_);
         ++inserted_;
         next_radius_ = request_.size.sample(rng_);

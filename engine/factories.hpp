@@ -55,6 +55,7 @@ struct FillRequest {
     Vec3 velocity{};
     std::optional<std::uint64_t> count;
     std::optional<double> solid_fraction;
+    double temperature = 0.0;  // K, initial temperature (used only when heat is on)
 };
 
 // Places the requested particles into the system without overlapping each
@@ -69,6 +70,7 @@ struct StreamRequest {
     Vec3 velocity{};
     double mass_rate = 0.0;  // kg/s
     double start = 0.0, stop = 1e300;
+    double temperature = 0.0;  // K, of the inserted particles (used only when heat is on)
 };
 
 // Inserts particles at a mass rate while start <= t < stop. Call once per

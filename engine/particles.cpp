@@ -7,7 +7,8 @@
 namespace grist {
 
 void ParticleStore::add_sphere(ParticleId pid, const Vec3& x, const Vec3& v, const Vec3& omega,
-                               double r, std::uint16_t mat, double density) {
+                               double r, std::uint16_t mat, double density,
+                               double initial_temperature) {
     const double m = density * (4.0 / 3.0) * std::numbers::pi * r * r * r;
     id.push_back(pid);
     position.push_back(x);
@@ -20,6 +21,16 @@ void ParticleStore::add_sphere(ParticleId pid, const Vec3& x, const Vec3& v, con
     inv_mass.push_back(1.0 / m);
     inv_inertia.push_back(1.0 / (0.4 * m * r * r));  // solid sphere I = (2/5) m R^2
     material.push_back(mat);
+    if (thermal) {
+        temperature.push_back(initial_temperature);
+        heat_flow.push_back(0.0);
+    }
+}
+
+void ParticleStore::enable_temperature(double t) {
+    thermal = true;
+    temperature.assign(size(), t);
+    heat_flow.assign(size(), 0.0);
 }
 
 namespace {
@@ -51,6 +62,10 @@ static void for_each_field(ParticleStore& s, F&& f) {
     f(s.inv_mass);
     f(s.inv_inertia);
     f(s.material);
+    if (s.thermal) {
+        f(s.temperature);
+        f(s.heat_flow);
+    }
 }
 
 void ParticleStore::permute(const std::vector<std::uint32_t>& order) {

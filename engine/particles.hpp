@@ -28,13 +28,22 @@ struct ParticleStore {
     std::vector<double> inv_mass;        // 1/kg
     std::vector<double> inv_inertia;     // 1/(kg m^2), sphere: 1/((2/5) m R^2)
     std::vector<std::uint16_t> material;
+    // Heat conduction only (engine/heat.hpp, force-laws.md 6.6): without it
+    // `thermal` is false and both arrays stay empty (no memory, no cost).
+    bool thermal = false;
+    std::vector<double> temperature;  // K
+    std::vector<double> heat_flow;    // W into the particle, scratch of the conduction pass
 
     std::size_t size() const { return id.size(); }
     bool empty() const { return id.empty(); }
 
-    // Appends a solid sphere of the given density (kg/m^3).
+    // Appends a solid sphere of the given density (kg/m^3); `initial_temperature`
+    // (K) is kept only when the store is thermal.
     void add_sphere(ParticleId pid, const Vec3& x, const Vec3& v, const Vec3& omega, double r,
-                    std::uint16_t mat, double density);
+                    std::uint16_t mat, double density, double initial_temperature = 0.0);
+
+    // Makes the store thermal: every particle present gets `temperature` (K).
+    void enable_temperature(double temperature);
 
     // Reorders every field so that new index k holds old index order[k].
     void permute(const std::vector<std::uint32_t>& order);

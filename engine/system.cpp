@@ -75,9 +75,10 @@ constexpr std::uint64_t wall_key(std::uint16_t wall, std::uint8_t feature) {
 }  // namespace
 
 ParticleId System::add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, double radius,
-                              std::uint16_t material) {
+                              std::uint16_t material, double temperature) {
     const ParticleId pid = next_id_++;
-    particles.add_sphere(pid, x, v, omega, radius, material, materials[material].density);
+    particles.add_sphere(pid, x, v, omega, radius, material, materials[material].density,
+                         temperature);
     particles.force.back() = particles.mass.back() * gravity;
     rebuild_pending_ = true;
     return pid;
@@ -181,6 +182,8 @@ bool System::step() {
         rebuild_mesh_groups(max_disp);
     }
     compute_forces(dt, /*forces_preset=*/true, /*defer_wall_gather=*/true);
+    // Heat conduction over the contacts just evaluated (engine/heat.hpp).
+    const bool heat_ok = !heat || heat->conduct(*this, parallel_);
 
     // Each particle adds its wall contacts in slot order (what compute_forces
     // would have done in a pass of its own), then the closing half kick.
@@ -200,16 +203,17 @@ bool System::step() {
     }
     // The finiteness flags ride along the integration loops; only a bad step
     // pays for the scan that names the particle.
-    return bad ? report_nonfinite() : true;
+    return bad || !heat_ok ? report_nonfinite() : true;
 }
 
 bool System::report_nonfinite() {
     const ParticleStore& P = particles;
     for (std::size_t p = 0; p < P.size(); ++p) {
-        const char* field = !all_finite(P.position[p])   ? "position"
-                            : !all_finite(P.velocity[p]) ? "velocity"
-                            : !all_finite(P.angular_velocity[p]) ? "angular_velocity"
-                                                                 : nullptr;
+        const char* field = !all_finite(P.position[p])                      ? "position"
+                            : !all_finite(P.velocity[p])                    ? "velocity"
+                            : !all_finite(P.angular_velocity[p])            ? "angular_velocity"
+                            : P.thermal && !std::isfinite(P.temperature[p]) ? "temperature"
+                                                                            : nullptr;
         if (field) {
             nonfinite_ = NonFiniteReport{P.id[p], step_count, time, field};
             return false;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "contacts.hpp"
+#include "heat.hpp"
 #include "materials.hpp"
 #include "particles.hpp"
 #include "vec3.hpp"
@@ -39,7 +40,7 @@ struct NonFiniteReport {
     ParticleId id = 0;
     std::uint64_t step = 0;
     double time = 0.0;
-    std::string field;  // "position", "velocity" or "angular_velocity"
+    std::string field;  // "position", "velocity", "angular_velocity" or "temperature"
 };
 
 class System {
@@ -67,9 +68,14 @@ public:
     // particle's state became NaN or Inf; the state is then not usable.
     bool step();
 
+    // Heat conduction (force-laws.md 6.6), set by enable_heat(): one
+    // conduction pass after the contact forces of every step. Empty = off.
+    std::optional<HeatConduction> heat;
+
     // Adds a sphere with a fresh stable id; forces a neighbour rebuild.
+    // `temperature` (K) is used only when heat is on.
     ParticleId add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, double radius,
-                          std::uint16_t material);
+                          std::uint16_t material, double temperature = 0.0);
 
     // Whether a sphere at x of radius r would touch any wall at its current
     // pose (a mesh's triangles, or a primitive's features); the particle

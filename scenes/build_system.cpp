@@ -276,7 +276,8 @@ BuildError::BuildError(SourceLocation w, const std::string& message)
 
 std::size_t read_particle_csv(const std::string& path, System& system,
                               const std::vector<std::string>& material_names,
-                              std::uint16_t default_material, const SourceLocation& where) {
+                              std::uint16_t default_material, const SourceLocation& where,
+                              double default_temperature) {
     std::ifstream in(path);
     if (!in) throw BuildError(where, "cannot open particle file '" + path + "'");
     std::string line;
@@ -304,12 +305,17 @@ std::size_t read_particle_csv(const std::string& path, System& system,
     };
     const int cx = column("x"), cy = column("y"), cz = column("z"), cr = column("radius");
     const int cm = column("material"), cvx = column("vx"), cvy = column("vy"), cvz = column("vz");
+    const int ct = column("temperature");
     if (cx < 0 || cy < 0 || cz < 0 || cr < 0)
-        fail("header must name the columns x, y, z and radius (optional: material, vx, vy, vz)");
+        fail(
+            "header must name the columns x, y, z and radius (optional: material, vx, vy, vz, "
+            "temperature)");
     for (std::size_t k = 0; k < columns.size(); ++k) {
-        static const char* known[] = {"x", "y", "z", "radius", "material", "vx", "vy", "vz"};
+        static const char* known[] = {"x",  "y",  "z",  "radius",     "material",
+                                      "vx", "vy", "vz", "temperature"};
         if (std::find(std::begin(known), std::end(known), columns[k]) == std::end(known))
-            fail("unknown column '" + columns[k] + "' (known: x, y, z, radius, material, vx, vy, vz)");
+            fail("unknown column '" + columns[k] +
+                 "' (known: x, y, z, radius, material, vx, vy, vz, temperature)");
     }
     std::size_t added = 0;
     while (std::getline(in, line)) {
@@ -341,7 +347,16 @@ std::size_t read_particle_csv(const std::string& path, System& system,
             mat = material_index(material_names, name);
             if (mat >= material_names.size()) fail("unknown material '" + name + "'");
         }
-        system.add_sphere(x, Vec3{number(cvx), number(cvy), number(cvz)}, Vec3{}, r, mat);
+        // The temperature column (final_particles.csv of a heat run) is read
+        // only when this scene has heat; rows of a file without it start at
+        // the source's temperature.
+        double temperature = default_temperature;
+        if (ct >= 0 && system.particles.thermal) {
+            temperature = number(ct);
+            if (!(temperature > 0.0)) fail("temperature must be > 0 K");
+        }
+        system.add_sphere(x, Vec3{number(cvx), number(cvy), number(cvz)}, Vec3{}, r, mat,
+                          temperature);
         ++added;
     }
     if (added == 0) fail("particle file has a header but no particles");
@@ -439,6 +454,25 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             wall_materials.push_back(wall.material);
     }
 
+    // Heat conduction (force-laws.md 6.6): on before the sources add
+    // particles, so each gets its source's temperature.
+    if (scene.heat) {
+        HeatConduction heat;
+        heat.model = scene.heat->model == HeatModelKind::Chaudhuri ? HeatModel::Chaudhuri
+                                                                   : HeatModel::RockyLinear;
+        heat.radius_rule = scene.heat->contact_radius == HeatRadiusKind::Harmonic
+                               ? HeatContactRadius::Harmonic
+                               : HeatContactRadius::GeometricMean;
+        for (const MaterialDef& m : scene.materials) {
+            heat.conductivity.push_back(m.thermal_conductivity.value_or(0.0));
+            heat.specific_heat.push_back(m.specific_heat.value_or(0.0));
+        }
+        for (const WallDef& w : scene.walls)
+            heat.wall_temperature.push_back(w.temperature.value_or(HeatConduction::adiabatic()));
+        enable_heat(system, std::move(heat), scene.heat->initial_temperature);
+    }
+    const double initial_temperature = scene.heat ? scene.heat->initial_temperature : 0.0;
+
     // Particle sources, in file order, each with its own random stream so
     // adding a source does not reshuffle the others.
     std::vector<SpeciesExtent> species;
@@ -467,6 +501,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         switch (s.kind) {
             case SourceKind::Fill: {
                 FillRequest req = placement_request<FillRequest>(s, mat);
+                req.temperature = s.temperature.value_or(initial_temperature);
                 req.count = s.count;
                 req.solid_fraction = s.solid_fraction;
                 Rng rng(seed);
@@ -481,6 +516,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             }
             case SourceKind::Stream: {
                 StreamRequest req = placement_request<StreamRequest>(s, mat);
+                req.temperature = s.temperature.value_or(initial_temperature);
                 req.mass_rate = s.mass_rate;
                 req.start = s.start;
                 req.stop = s.stop;
@@ -488,7 +524,8 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
                 break;
             }
             case SourceKind::File: {
-                read_particle_csv(s.file, system, built.material_names, mat, s.where);
+                read_particle_csv(s.file, system, built.material_names, mat, s.where,
+                                  s.temperature.value_or(initial_temperature));
                 // A particle file may name materials of its own: every pair
                 // they can form must be defined (the loader checked the rest).
                 std::vector<char> seen(nm, 0);
@@ -506,6 +543,15 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
                     for (std::uint16_t w : wall_materials) require(w, "wall material");
                     for (std::size_t o = 0; o < nm; ++o)
                         if (seen[o]) require(o, "particle material");
+                    // ... and with heat on, conduct (the loader checked the source's own material).
+                    const MaterialDef& md = scene.materials[m];
+                    if (scene.heat && (!md.thermal_conductivity || !md.specific_heat))
+                        throw BuildError(
+                            s.where, "particle file '" + s.file + "' uses material '" + md.name +
+                                         "', which has no " +
+                                         (md.thermal_conductivity ? "specific_heat"
+                                                                  : "thermal_conductivity") +
+                                         ", needed by heat conduction");
                 }
                 break;
             }

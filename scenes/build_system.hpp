@@ -46,10 +46,13 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim,
                             const BuildOptions& options = {});
 
 // Reads a particle CSV (header with x,y,z,radius and optional material,
-// vx,vy,vz) into the system. Material names resolve against `material_names`;
-// rows without a material column use `default_material`.
+// vx,vy,vz, temperature) into the system. Material names resolve against
+// `material_names`; rows without a material column use `default_material`.
+// The temperature column (K, > 0) is read only when the system has heat on;
+// without the column particles start at `default_temperature`.
 std::size_t read_particle_csv(const std::string& path, System& system,
                               const std::vector<std::string>& material_names,
-                              std::uint16_t default_material, const SourceLocation& where);
+                              std::uint16_t default_material, const SourceLocation& where,
+                              double default_temperature = 0.0);
 
 }  // namespace grist::scene

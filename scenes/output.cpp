@@ -119,7 +119,8 @@ void append_json_string(std::string& out, std::string_view s) {
 void check_store(const ParticleStore& p) {
     const std::size_t n = p.size();
     if (p.position.size() != n || p.velocity.size() != n || p.angular_velocity.size() != n ||
-        p.force.size() != n || p.radius.size() != n || p.material.size() != n)
+        p.force.size() != n || p.radius.size() != n || p.material.size() != n ||
+        (p.thermal && p.temperature.size() != n))
         throw std::invalid_argument("particle store arrays have inconsistent lengths");
 }
 
@@ -202,19 +203,26 @@ void write_particles_vtp(const fs::path& file, const ParticleStore& p, double ti
     auto vec3 = [&](const char* name, const std::vector<Vec3>& v) {
         return Array{name, "Float64", 3, Source::Memory, v.data(), n64 * sizeof(Vec3), 0};
     };
-    // Order: PointData, Points, Verts, as in the XML below.
-    std::array<Array, 9> arrays = {{
+    // Order: PointData, Points, Verts, as in the XML below. A thermal store
+    // (heat conduction on) adds its temperature after the force.
+    std::vector<Array> arrays = {{
         {"id", "UInt64", 1, Source::Memory, p.id.data(), n64 * sizeof(ParticleId), 0},
         {"radius", "Float64", 1, Source::Memory, p.radius.data(), n64 * sizeof(double), 0},
-        {"material", "UInt16", 1, Source::Memory, p.material.data(),
-         n64 * sizeof(std::uint16_t), 0},
+        {"material", "UInt16", 1, Source::Memory, p.material.data(), n64 * sizeof(std::uint16_t),
+         0},
         vec3("velocity", p.velocity),
         vec3("angular_velocity", p.angular_velocity),
         vec3("force", p.force),
-        vec3("Points", p.position),
-        {"connectivity", "Int64", 1, Source::Connectivity, nullptr, n64 * sizeof(std::int64_t), 0},
-        {"offsets", "Int64", 1, Source::Offsets, nullptr, n64 * sizeof(std::int64_t), 0},
     }};
+    if (p.thermal)
+        arrays.push_back({"temperature", "Float64", 1, Source::Memory, p.temperature.data(),
+                          n64 * sizeof(double), 0});
+    const std::size_t point_data = arrays.size();
+    arrays.push_back(vec3("Points", p.position));
+    arrays.push_back(
+        {"connectivity", "Int64", 1, Source::Connectivity, nullptr, n64 * sizeof(std::int64_t), 0});
+    arrays.push_back(
+        {"offsets", "Int64", 1, Source::Offsets, nullptr, n64 * sizeof(std::int64_t), 0});
     static_assert(sizeof(ParticleId) == 8);
     std::uint64_t offset = 0;
     for (Array& a : arrays) {
@@ -258,12 +266,12 @@ void write_particles_vtp(const fs::path& file, const ParticleStore& p, double ti
     append_integer(xml, n64);
     xml += "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
     xml += "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-    for (std::size_t k = 0; k < 6; ++k) data_array(arrays[k], "        ");
+    for (std::size_t k = 0; k < point_data; ++k) data_array(arrays[k], "        ");
     xml += "      </PointData>\n      <Points>\n";
-    data_array(arrays[6], "        ");
+    data_array(arrays[point_data], "        ");
     xml += "      </Points>\n      <Verts>\n";
-    data_array(arrays[7], "        ");
-    data_array(arrays[8], "        ");
+    data_array(arrays[point_data + 1], "        ");
+    data_array(arrays[point_data + 2], "        ");
     xml += "      </Verts>\n    </Piece>\n  </PolyData>\n  <AppendedData encoding=\"raw\">\n   _";
 
     write_file_atomically(file, [&](std::ostream& os) {
@@ -365,7 +373,8 @@ void write_particles_csv(const fs::path& file, const ParticleStore& p,
                                     " material names were given");
 
     write_file_atomically(file, [&](std::ostream& os) {
-        std::string buf = "x,y,z,radius,material,vx,vy,vz\n";
+        std::string buf = p.thermal ? "x,y,z,radius,material,vx,vy,vz,temperature\n"
+                                    : "x,y,z,radius,material,vx,vy,vz\n";
         buf.reserve(std::size_t{1} << 17);
         for (std::size_t i = 0; i < p.size(); ++i) {
             const Vec3& x = p.position[i];
@@ -378,6 +387,10 @@ void write_particles_csv(const fs::path& file, const ParticleStore& p,
             for (const double d : {v.x, v.y, v.z}) {
                 buf += ',';
                 append_number(buf, d);
+            }
+            if (p.thermal) {
+                buf += ',';
+                append_number(buf, p.temperature[i]);
             }
             buf += '\n';
             if (buf.size() > (std::size_t{1} << 16)) {

@@ -40,8 +40,8 @@ void write_file_atomically(const std::filesystem::path& path,
 
 // ParaView particle frame: VTK XML PolyData with one vertex per particle.
 // Points and PointData (id, radius, material, velocity, angular_velocity,
-// force) are stored in one appended raw block (header_type UInt64, native
-// byte order); FieldData holds the time as TIME (VisIt) and TimeValue
+// force, and temperature when the store is thermal) are stored in one appended raw block
+// (header_type UInt64, native byte order); FieldData holds the time as TIME (VisIt) and TimeValue
 // (ParaView file series). Throws std::invalid_argument when the store's
 // field arrays have different lengths, std::runtime_error on I/O failure.
 void write_particles_vtp(const std::filesystem::path& file, const ParticleStore& p, double time);
@@ -93,7 +93,8 @@ private:
     std::size_t rows_ = 0;
 };
 
-// Particle CSV with header exactly `x,y,z,radius,material,vx,vy,vz`, the
+// Particle CSV with header exactly `x,y,z,radius,material,vx,vy,vz` (plus
+// `,temperature` when the store is thermal), the
 // material written as material_names[p.material[i]]: the particle-file format
 // the scene loader reads, so a settled packing can seed another scene.
 // Throws std::out_of_range for a material index without a name,

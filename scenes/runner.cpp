@@ -90,6 +90,32 @@ void check_output_names(const Scene& scene) {
 const std::vector<std::string> kSeriesColumns = {"time", "particles", "kinetic_energy", "contacts",
                                                   "max_overlap_over_radius"};
 
+// series.csv: the columns above, and the particles' temperatures with heat on.
+std::vector<std::string> series_columns(const System& dem) {
+    std::vector<std::string> columns = kSeriesColumns;
+    if (dem.heat)
+        for (const char* c : {"mean_temperature", "min_temperature", "max_temperature"})
+            columns.push_back(c);
+    return columns;
+}
+
+struct TemperatureStats {
+    double mean = 0.0, min = 0.0, max = 0.0;  // K; all 0 while there are no particles
+};
+TemperatureStats temperature_stats(const ParticleStore& p) {
+    TemperatureStats t;
+    if (!p.thermal || p.temperature.empty()) return t;
+    double sum = 0.0;
+    t.min = t.max = p.temperature[0];
+    for (double v : p.temperature) {
+        sum += v;
+        t.min = std::min(t.min, v);
+        t.max = std::max(t.max, v);
+    }
+    t.mean = sum / static_cast<double>(p.temperature.size());
+    return t;
+}
+
 // Walls that move (prescribed motion or a Bullet body) also get their
 // origin's position and velocity in walls.csv.
 bool wall_moves(const Wall& w) { return w.externally_driven || w.profile.moving() || w.motion.moving(); }
@@ -100,6 +126,8 @@ std::vector<std::string> wall_csv_columns(const System& dem) {
         for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"}) columns.push_back(w.name + c);
         if (wall_moves(w))
             for (const char* c : {"_x", "_y", "_z", "_vx", "_vy", "_vz"}) columns.push_back(w.name + c);
+        if (dem.heat && dem.heat->wall_fixed(static_cast<std::size_t>(&w - dem.walls.data())))
+            columns.push_back(w.name + "_heat_flow");
     }
     return columns;
 }
@@ -112,15 +140,17 @@ bool has_column(const std::vector<std::string>& columns, const std::string& c) {
 // its columns; throws a located BuildError when neither does.
 std::string plot_source(const PlotDef& plot, const System& dem) {
     const std::vector<std::string> walls = wall_csv_columns(dem);
-    for (const auto& [file, columns] : {std::pair{"series.csv", kSeriesColumns}, std::pair{"walls.csv", walls}}) {
+    const std::vector<std::string> series = series_columns(dem);
+    for (const auto& [file, columns] :
+         {std::pair{"series.csv", series}, std::pair{"walls.csv", walls}}) {
         bool all = has_column(columns, plot.x);
         for (const std::string& y : plot.y) all = all && has_column(columns, y);
         if (all) return file;
     }
     std::string missing;
     for (const std::string& c : plot.y)
-        if (!has_column(kSeriesColumns, c) && !has_column(walls, c)) missing += " '" + c + "'";
-    if (!has_column(kSeriesColumns, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
+        if (!has_column(series, c) && !has_column(walls, c)) missing += " '" + c + "'";
+    if (!has_column(series, plot.x) && !has_column(walls, plot.x)) missing += " '" + plot.x + "'";
     std::string known;
     for (const std::string& c : walls) known += " " + c;
     throw BuildError(plot.where, missing.empty()
@@ -306,7 +336,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     output::write_json(out / "summary.json", running);
 
     output::PvdSeries pvd(out / "particles.pvd");
-    output::TimeSeriesCsv series(out / "series.csv", kSeriesColumns);
+    output::TimeSeriesCsv series(out / "series.csv", series_columns(dem));
     std::vector<std::uint8_t> moving_walls;
     for (const Wall& w : dem.walls) moving_walls.push_back(wall_moves(w));
     output::TimeSeriesCsv wall_series(out / "walls.csv", wall_csv_columns(dem));
@@ -342,9 +372,15 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     double last_log_time = -1.0;
     auto log_row = [&]() {
         last_log_time = dem.time;
-        series.add_row({dem.time, static_cast<double>(dem.particles.size()), dem.kinetic_energy(),
-                        static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
-                        dem.current_max_overlap_ratio()});
+        std::vector<double> values{
+            dem.time, static_cast<double>(dem.particles.size()), dem.kinetic_energy(),
+            static_cast<double>(dem.active_pair_contacts() + dem.active_wall_contacts()),
+            dem.current_max_overlap_ratio()};
+        if (dem.heat) {
+            const TemperatureStats t = temperature_stats(dem.particles);
+            values.insert(values.end(), {t.mean, t.min, t.max});
+        }
+        series.add_row(values);
         std::vector<double> row{dem.time};
         for (std::size_t k = 0; k < dem.walls.size(); ++k) {
             const Wall& w = dem.walls[k];
@@ -353,6 +389,9 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                 for (double v : {w.origin.x, w.origin.y, w.origin.z, w.velocity_now.x, w.velocity_now.y,
                                  w.velocity_now.z})
                     row.push_back(v);
+            if (dem.heat && dem.heat->wall_fixed(k))
+                row.push_back(k < dem.heat->wall_heat_flow().size() ? dem.heat->wall_heat_flow()[k]
+                                                                    : 0.0);
         }
         wall_series.add_row(row);
     };
@@ -496,6 +535,30 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         summary.set("neighbor_rebuilds", static_cast<std::uint64_t>(dem.rebuild_count()));
         summary.set("mesh_candidate_rebuilds", static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
         summary.set("frames", static_cast<std::int64_t>(frame));
+        if (dem.heat) {
+            const HeatConduction& heat = *dem.heat;
+            const TemperatureStats t = temperature_stats(dem.particles);
+            output::JsonObject h;
+            h.set("model", heat.model == HeatModel::Chaudhuri ? "chaudhuri" : "rocky_linear");
+            h.set("contact_radius",
+                  heat.radius_rule == HeatContactRadius::Harmonic ? "harmonic" : "geometric_mean");
+            h.set("mean_temperature_final", t.mean);
+            h.set("min_temperature_final", t.min);
+            h.set("max_temperature_final", t.max);
+            h.set("thermal_step_ratio_max", heat.max_step_ratio());
+            output::JsonObject walls;
+            for (std::size_t k = 0; k < dem.walls.size(); ++k)
+                if (heat.wall_fixed(k))
+                    walls.set(dem.walls[k].name,
+                              k < heat.wall_heat_flow().size() ? heat.wall_heat_flow()[k] : 0.0);
+            h.set("wall_heat_flow_final", walls);
+            summary.set("heat", h);
+            if (heat.max_step_ratio() > 0.5)
+                std::cerr << "grist: warning: dt sum(h)/(m c_p) reached " << heat.max_step_ratio()
+                          << "; the explicit temperature update oscillates above 1 and is unstable "
+                             "above 2: "
+                             "use a smaller dt or a larger specific heat\n";
+        }
         output::write_json(out / "summary.json", summary);
 
         if (!failure.empty()) {

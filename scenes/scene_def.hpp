@@ -28,6 +28,24 @@ struct MaterialDef {
     double density = 0.0;         // kg/m^3, > 0
     double youngs_modulus = 0.0;  // Pa, > 0
     double poisson_ratio = 0.0;   // [0, 0.5)
+    // Heat conduction (force-laws.md 6.6); required by a scene with `heat`
+    // for the materials of particles (both) and of fixed-temperature walls
+    // (conductivity).
+    std::optional<double> thermal_conductivity;  // W/(m K), > 0
+    std::optional<double> specific_heat;         // J/(kg K), > 0
+    SourceLocation where;
+};
+
+// The top-level `heat` block: conduction through the contacts
+// (force-laws.md 6.6). Without it nothing about heat is computed or stored.
+enum class HeatModelKind { Chaudhuri, RockyLinear };
+// Radius in the contact-radius bracket (force-laws.md section 9 point 11, UNCONFIRMED).
+enum class HeatRadiusKind { Harmonic, GeometricMean };
+
+struct HeatDef {
+    HeatModelKind model = HeatModelKind::Chaudhuri;
+    HeatRadiusKind contact_radius = HeatRadiusKind::Harmonic;
+    double initial_temperature = 293.15;  // K, > 0: particles of sources without `temperature`
     SourceLocation where;
 };
 
@@ -176,6 +194,8 @@ struct WallDef {
     Vec3 conveyor_velocity{};
     MotionDef motion;
     std::optional<BodyDef> body;
+    // Heat: a fixed wall temperature, K (> 0); none = adiabatic.
+    std::optional<double> temperature;
     SourceLocation where;
 };
 
@@ -222,8 +242,12 @@ struct ParticleSourceDef {
     double mass_rate = 0.0;   // kg/s
     double start = 0.0;       // s
     double stop = 1e300;      // s
-    // file (CSV: x,y,z,radius[,material][,vx,vy,vz]), path resolved against the scene's folder
+    // file (CSV: x,y,z,radius[,material][,vx,vy,vz][,temperature]), path resolved against the
+    // scene's folder
     std::string file;
+    // Heat: initial temperature of the source's particles, K (> 0); none =
+    // heat.initial_temperature (file sources: for rows without a temperature).
+    std::optional<double> temperature;
     SourceLocation where;
 };
 
@@ -265,6 +289,7 @@ struct Scene {
     std::vector<WallDef> walls;
     std::vector<ParticleSourceDef> particles;
     OutputDef output;
+    std::optional<HeatDef> heat;
 };
 
 }  // namespace grist::scene

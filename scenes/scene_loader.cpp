@@ -307,6 +307,10 @@ class Loader {
     void read_region(const Val& v, RegionDef& r);
     void read_distribution(const Val& v, SizeDistributionDef& d);
     void read_output(const Val& v, OutputDef& o);
+    void read_heat(const Val& v, Scene& s);
+    void check_heat(const Scene& s);
+    // A `temperature` key of a wall or particle source: K > 0, only with `heat`.
+    std::optional<double> temperature(const Val& v, const char* owner);
     void check_pairs(const std::optional<Val>& interactions, const Val& root);
 
     std::string file_;
@@ -316,6 +320,8 @@ class Loader {
     std::map<std::pair<std::string, std::string>, bool> defined_pairs_;
     std::vector<MaterialUse> particle_uses_, wall_uses_;
     std::map<std::string, NameUse> wall_names_, source_names_;
+    bool heat_on_ = false;
+    std::vector<MaterialUse> heated_wall_uses_;  // walls with a fixed temperature
 };
 
 MapReader::MapReader(Loader& loader, const Val& v, const std::string& expected)
@@ -716,7 +722,8 @@ void Loader::read_materials(const Val& v, Scene& s) {
         MapReader m(*this, item,
                     "a material (a map with name, density, youngs_modulus, poisson_ratio)");
         if (!m.ok()) continue;
-        m.check_keys({"name", "density", "youngs_modulus", "poisson_ratio"});
+        m.check_keys({"name", "density", "youngs_modulus", "poisson_ratio", "thermal_conductivity",
+                      "specific_heat"});
         MaterialDef d;
         d.where = location(item.key_mark, item.path);
         if (auto n = m.require("name", "used by interactions, walls and particles")) {
@@ -732,6 +739,10 @@ void Loader::read_materials(const Val& v, Scene& s) {
             if (auto x = positive(*n, "Pa")) d.youngs_modulus = *x;
         if (auto n = m.require("poisson_ratio", "in [0, 0.5)"))
             if (auto x = interval(*n, 0.0, true, 0.5, false)) d.poisson_ratio = *x;
+        if (auto n = m.get("thermal_conductivity"))
+            if (auto x = positive(*n, "W/(m K)")) d.thermal_conductivity = *x;
+        if (auto n = m.get("specific_heat"))
+            if (auto x = positive(*n, "J/(kg K)")) d.specific_heat = *x;
         s.materials.push_back(std::move(d));
     }
 }
@@ -1223,7 +1234,8 @@ void Loader::read_body(const Val& v, WallDef& w, const std::optional<Val>& motio
 void Loader::read_wall(const Val& item, std::size_t k, Scene& s) {
     MapReader m(*this, item, "a wall (a map with type, material, ...)");
     if (!m.ok()) return;
-    const Keys common = {"name", "type", "material", "motion", "conveyor_velocity", "body"};
+    const Keys common = {"name", "type",       "material", "motion", "conveyor_velocity",
+                         "body", "temperature"};
     const Keys plane = {"point", "normal"}, box = {"min", "max"},
                cylinder = {"center", "axis", "radius", "length", "caps"},
                mesh = {"file", "scale", "rotate", "translate"};
@@ -1298,6 +1310,11 @@ void Loader::read_wall(const Val& item, std::size_t k, Scene& s) {
     const auto motion = m.get("motion");
     if (motion) read_motion(*motion, d.motion);
     if (auto n = m.get("body")) read_body(*n, d, motion, type);
+    if (auto n = m.get("temperature")) {
+        d.temperature = temperature(*n, "a wall");
+        if (d.temperature && !d.material.empty())
+            heated_wall_uses_.push_back({d.material, "wall '" + d.name + "'"});
+    }
     s.walls.push_back(std::move(d));
 }
 
@@ -1443,7 +1460,8 @@ void Loader::read_particles(const Val& item, std::size_t k, Scene& s) {
     MapReader m(*this, item,
                 "a particle source (a map with material, radius, fill/stream/file, ...)");
     if (!m.ok()) return;
-    m.check_keys({"name", "material", "radius", "velocity", "fill", "stream", "file"});
+    m.check_keys(
+        {"name", "material", "radius", "velocity", "fill", "stream", "file", "temperature"});
     ParticleSourceDef d;
     d.where = location(item.key_mark, item.path);
     d.name = "particles" + std::to_string(k);
@@ -1541,6 +1559,7 @@ void Loader::read_particles(const Val& item, std::size_t k, Scene& s) {
         d.kind = SourceKind::File;
         if (auto x = existing_file(kinds[0].second, "a CSV file")) d.file = *x;
     }
+    if (auto n = m.get("temperature")) d.temperature = temperature(*n, "a particle source");
     s.particles.push_back(std::move(d));
 }
 
@@ -1588,6 +1607,63 @@ void Loader::read_output(const Val& v, OutputDef& o) {
         if (auto x = non_negative(*n, "s")) o.log_every = *x;
     if (auto n = m.get("plot"))
         if (auto x = boolean(*n)) o.plot = *x;
+}
+
+void Loader::read_heat(const Val& v, Scene& s) {
+    MapReader m(*this, v, "a map with model, initial_temperature, contact_radius");
+    heat_on_ = true;  // also when malformed: its temperature keys are then not reported twice
+    if (!m.ok()) return;
+    m.check_keys({"model", "initial_temperature", "contact_radius"});
+    HeatDef h;
+    h.where = location(v.key_mark, v.path);
+    if (auto n = m.require("model", "chaudhuri (EDEM) or rocky_linear (Rocky)"))
+        if (auto x = choice(*n, {"chaudhuri", "rocky_linear"}))
+            h.model = *x == "chaudhuri" ? HeatModelKind::Chaudhuri : HeatModelKind::RockyLinear;
+    if (auto n = m.get("initial_temperature"))
+        if (auto x = positive(*n, "K")) h.initial_temperature = *x;
+    if (auto n = m.get("contact_radius"))
+        if (auto x = choice(*n, {"harmonic", "geometric_mean"}))
+            h.contact_radius =
+                *x == "harmonic" ? HeatRadiusKind::Harmonic : HeatRadiusKind::GeometricMean;
+    s.heat = h;
+}
+
+std::optional<double> Loader::temperature(const Val& v, const char* owner) {
+    if (!heat_on_) {
+        error_key(v, std::string("temperature of ") + owner +
+                         " needs heat conduction: add a top-level 'heat' block (e.g. heat: {model: "
+                         "chaudhuri})");
+        return std::nullopt;
+    }
+    return positive(v, "K");
+}
+
+// With heat on, every particle material needs a conductivity and a specific
+// heat, and every fixed-temperature wall's material a conductivity.
+void Loader::check_heat(const Scene& s) {
+    if (!s.heat) return;
+    auto find = [&](const std::string& name) -> const MaterialDef* {
+        for (const MaterialDef& m : s.materials)
+            if (m.name == name) return &m;
+        return nullptr;
+    };
+    std::set<std::pair<std::string, std::string>> reported;
+    auto need = [&](const MaterialUse& use, bool has, const char* key, const char* unit) {
+        const MaterialDef* m = find(use.material);
+        if (!m || has || !reported.insert({use.material, key}).second) return;
+        diagnostics.push_back({m->where, "material '" + use.material + "' has no " + key + " (" +
+                                             unit + "), needed by heat conduction for " + use.who});
+    };
+    for (const MaterialUse& use : particle_uses_) {
+        const MaterialDef* m = find(use.material);
+        if (!m) continue;
+        need(use, m->thermal_conductivity.has_value(), "thermal_conductivity", "W/(m K)");
+        need(use, m->specific_heat.has_value(), "specific_heat", "J/(kg K)");
+    }
+    for (const MaterialUse& use : heated_wall_uses_) {
+        const MaterialDef* m = find(use.material);
+        if (m) need(use, m->thermal_conductivity.has_value(), "thermal_conductivity", "W/(m K)");
+    }
 }
 
 void Loader::check_pairs(const std::optional<Val>& interactions, const Val& root) {
@@ -1645,7 +1721,7 @@ Scene Loader::run(const Node& root_node, const std::string& path) {
     MapReader m(*this, root, "the scene to be a map of keys (grist, domain, time, materials, ...)");
     if (!m.ok()) return s;
     m.check_keys({"grist", "name", "seed", "gravity", "domain", "time", "neighbor", "materials",
-                  "interactions", "walls", "particles", "output"});
+                  "interactions", "walls", "particles", "output", "heat"});
 
     if (auto n = m.require("grist", "the format version; write 'grist: 1'")) {
         if (auto x = integer(*n, LLONG_MIN, "the format version 1")) {
@@ -1692,6 +1768,8 @@ Scene Loader::run(const Node& root_node, const std::string& path) {
     if (auto n = m.require("time", "a map with duration, dt, characteristic_velocity"))
         read_time(*n, s);
     if (auto n = m.get("neighbor")) read_neighbor(*n, s);
+    // Before walls and particles, whose `temperature` keys need it.
+    if (auto n = m.get("heat")) read_heat(*n, s);
     if (auto n = m.require("materials", "a list of materials")) read_materials(*n, s);
     const auto inter = m.get("interactions");
     if (inter) read_interactions(*inter, s);
@@ -1708,6 +1786,7 @@ Scene Loader::run(const Node& root_node, const std::string& path) {
     }
     if (auto n = m.get("output")) read_output(*n, s.output);
     check_pairs(inter, root);
+    check_heat(s);
     return s;
 }
 

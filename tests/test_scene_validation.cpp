@@ -1392,7 +1392,7 @@ const BadCase kEquipmentBadCases[] = {
     {"PlaneKeyOnMesh", "    translate: [0.1, 0.2, 0.3]",
      "    translate: [0.1, 0.2, 0.3]\n    normal: [0, 0, 1]", "walls[0].normal",
      "key 'normal' does not apply to a mesh wall (its keys: name, type, material, motion, "
-     "conveyor_velocity, body, file, scale, rotate, translate)",
+     "conveyor_velocity, body, temperature, file, scale, rotate, translate)",
      "    normal: [0, 0, 1]"},
     {"ConveyorVelocityShort", "conveyor_velocity: [0.2, 0, 0]", "conveyor_velocity: [0.2, 0]",
      "walls[3].conveyor_velocity", "expected a list of 3 numbers [x, y, z], got a list of 2 items"},
