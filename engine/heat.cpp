@@ -34,6 +34,21 @@ double elastic_normal_force(const PairParams& p, const ContactGeometry& g,
     return f > 0.0 ? f : 0.0;
 }
 
+// The contact radius a = (3 F_N R / (4 E*))^(1/3) of 6.6.1 for a contact
+// of law Law whose bracket radius R is the contact's R* (walls: R_i;
+// pairs: with the harmonic rule). Hertz-Mindlin laws have
+// F_N = (4/3) E* sqrt(R*) delta^(3/2), so there a = sqrt(R* delta) exactly:
+// the same number to round-off, without the cube root that otherwise costs
+// a sixth of a heated step.
+template <class Law>
+double contact_radius_at_r_eff(const PairParams& p, const ContactGeometry& g,
+                               const LinearCoefficients& lin, const NormalState& state) {
+    if constexpr (Law::normal_law == NormalLaw::HertzMindlin)
+        return std::sqrt(g.r_eff * g.overlap);
+    else
+        return heat_contact_radius(elastic_normal_force<Law>(p, g, lin, state), g.r_eff, p.e_star);
+}
+
 // Geometry the normal slots read (overlap, R*, m*, the radii for Rocky's
 // stiffness; radius_j = 0 marks a wall as in wall_contact_geometry).
 ContactGeometry normal_geometry(double overlap, double r_i, double r_j, double m_i, double m_j) {
@@ -87,10 +102,13 @@ void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parall
                 NormalState state{};
                 if constexpr (Law::has_normal_state)
                     state = C.normal_state[e - C.normal_state_base];
-                const double f_n = elastic_normal_force<Law>(pp, g, lin, state);
-                const double h = contact_conductance<M>(
-                    k[P.material[i]], k[P.material[j]], f_n,
-                    heat_pair_radius(rule, g.radius_i, g.radius_j), pp.e_star);
+                const double a =
+                    rule == HeatContactRadius::Harmonic
+                        ? contact_radius_at_r_eff<Law>(pp, g, lin, state)
+                        : heat_contact_radius(elastic_normal_force<Law>(pp, g, lin, state),
+                                              heat_pair_radius(rule, g.radius_i, g.radius_j),
+                                              pp.e_star);
+                const double h = conductance_for_radius<M>(k[P.material[i]], k[P.material[j]], a);
                 const double q = h * (T[j] - T[i]);  // Q_12 = h_c (T_2 - T_1), into i (6.6.1)
                 c.flow[i] += q;
                 c.flow[j] -= q;
@@ -123,9 +141,8 @@ void wall_pass(const PassContext& c, const WallContacts& W, std::uint32_t lo, st
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[e - W.linear_base];
         NormalState state{};
         if constexpr (Law::has_normal_state) state = W.normal_state[e - W.normal_state_base];
-        const double f_n = elastic_normal_force<Law>(pp, g, lin, state);
-        const double h =
-            contact_conductance<M>(k[P.material[p]], k[wm], f_n, g.radius_i, pp.e_star);
+        const double h = conductance_for_radius<M>(k[P.material[p]], k[wm],
+                                                   contact_radius_at_r_eff<Law>(pp, g, lin, state));
         heat[e] = h * (c.heat.wall_temperature[w] - P.temperature[p]);
         conductance[e] = h;
     }
@@ -160,9 +177,8 @@ void mesh_pass(const PassContext& c, const MeshContacts& G, std::uint32_t lo, st
                 state = G.normal_state[static_cast<std::size_t>(grp - G.normal_state_base) *
                                            kMeshSlots +
                                        s];
-            const double f_n = elastic_normal_force<Law>(pp, g, lin, state);
-            const double h =
-                contact_conductance<M>(k[P.material[p]], k[wm], f_n, g.radius_i, pp.e_star);
+            const double h = conductance_for_radius<M>(
+                k[P.material[p]], k[wm], contact_radius_at_r_eff<Law>(pp, g, lin, state));
             q_sum += h * (t_w - P.temperature[p]);
             h_sum += h;
         }

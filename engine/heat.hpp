@@ -36,28 +36,33 @@ inline double heat_contact_radius(double normal_force, double radius, double e_s
     return std::cbrt(3.0 * normal_force * radius / (4.0 * e_star));
 }
 
+// The conductance for a contact radius a (the bracket below), W/K:
+// EDEM (force-laws.md 6.6.1): h_c = [4 k_1 k_2 / (k_1 + k_2)] a;
+// Rocky (6.6.3): H_c = k_eff d_c, k_eff = 2 k_i k_j / (k_i + k_j), d_c = 2 a.
+template <HeatModel M>
+inline double conductance_for_radius(double k_1, double k_2, double a) {
+    if constexpr (M == HeatModel::Chaudhuri) {
+        return (4.0 * k_1 * k_2 / (k_1 + k_2)) * a;
+    } else {
+        const double k_eff = 2.0 * k_1 * k_2 / (k_1 + k_2);
+        const double d_c = 2.0 * a;
+        return k_eff * d_c;
+    }
+}
+
 // EDEM (force-laws.md 6.6.1): h_c = [4 k_1 k_2 / (k_1 + k_2)] (3 F_N R* / (4 E*))^(1/3), W/K.
 inline double chaudhuri_conductance(double k_1, double k_2, double normal_force, double radius,
                                     double e_star) {
-    return (4.0 * k_1 * k_2 / (k_1 + k_2)) * heat_contact_radius(normal_force, radius, e_star);
+    return conductance_for_radius<HeatModel::Chaudhuri>(
+        k_1, k_2, heat_contact_radius(normal_force, radius, e_star));
 }
 
 // Rocky (force-laws.md 6.6.3): H_c = k_eff d_c, k_eff = 2 k_i k_j / (k_i + k_j),
 // d_c = 2 (3 F_n R* / (4 E*))^(1/3), W/K.
 inline double rocky_linear_conductance(double k_1, double k_2, double normal_force, double radius,
                                        double e_star) {
-    const double k_eff = 2.0 * k_1 * k_2 / (k_1 + k_2);
-    const double d_c = 2.0 * heat_contact_radius(normal_force, radius, e_star);
-    return k_eff * d_c;
-}
-
-template <HeatModel M>
-inline double contact_conductance(double k_1, double k_2, double normal_force, double radius,
-                                  double e_star) {
-    if constexpr (M == HeatModel::Chaudhuri)
-        return chaudhuri_conductance(k_1, k_2, normal_force, radius, e_star);
-    else
-        return rocky_linear_conductance(k_1, k_2, normal_force, radius, e_star);
+    return conductance_for_radius<HeatModel::RockyLinear>(
+        k_1, k_2, heat_contact_radius(normal_force, radius, e_star));
 }
 
 // The radius of a particle pair's bracket under `rule`.

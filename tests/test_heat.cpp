@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "build_system.hpp"
+#include "contact_laws.hpp"
 #include "heat.hpp"
 #include "mesh.hpp"
 #include "output.hpp"
@@ -92,11 +93,10 @@ struct TwoSpheres {
     double tau = 389.4847;  // s, force-laws.md 6.6 worked check
 };
 
-std::unique_ptr<TwoSpheres> two_held_spheres(HeatModel model, double dt) {
+std::unique_ptr<TwoSpheres> two_held_spheres(HeatModel model, double dt, InteractionDef def = {},
+                                             HeatContactRadius rule = HeatContactRadius::Harmonic) {
     auto rig = std::make_unique<TwoSpheres>();
     System& s = rig->s;
-    InteractionDef def;
-    def.restitution = 0.5;
     s = testing::make_system({kBall}, def, dt, 1e-4);
     const double e_star = equivalent_youngs_modulus(kBall, kBall);
     const double r_star = 0.5 * kR;
@@ -104,7 +104,9 @@ std::unique_ptr<TwoSpheres> two_held_spheres(HeatModel model, double dt) {
     const double delta = std::pow(3.0 * kForce / (4.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0);
     s.add_sphere(Vec3{0, 0, 0}, Vec3{}, Vec3{}, kR, 0);
     s.add_sphere(Vec3{2.0 * kR - delta, 0, 0}, Vec3{}, Vec3{}, kR, 0);
-    enable_heat(s, heat_for(1, model, 1.0, kCp), 300.0);
+    HeatConduction heat = heat_for(1, model, 1.0, kCp);
+    heat.radius_rule = rule;
+    enable_heat(s, heat, 300.0);
     s.particles.temperature = {400.0, 300.0};
     for (std::size_t p = 0; p < 2; ++p) s.particles.inv_mass[p] = s.particles.inv_inertia[p] = 0.0;
     s.initialize();
@@ -150,6 +152,43 @@ TEST(HeatEngine, TwoHeldSpheresDecayAsExpMinusTOverTau) {
     }
     EXPECT_EQ(final_temperatures[0], final_temperatures[2]);
     EXPECT_EQ(final_temperatures[1], final_temperatures[3]);
+}
+
+// F_N per normal law (heat.cpp, docs/scene-format.md): the first pass's flux
+// for the two held spheres is h(F_N) 100 K with F_N = the law's elastic force
+// at their overlap: Hertz 10 N, also with the literal "geometric mean" radius
+// (flux x 2^(1/3), section 9 point 11); linear spring k delta with k of
+// force-laws.md 6.11; JKR's repulsive part 4 E* a^3/(3 R*) with a its
+// contact radius (6.7). Tolerance 1e-9 relative (the same formulas).
+TEST(HeatEngine, NormalForceOfEachLawSetsTheConductance) {
+    const double e_star = equivalent_youngs_modulus(kBall, kBall);
+    const double r_star = 0.5 * kR, m_star = 0.5 * testing::sphere_mass(kR, kRho);
+    auto first_flux = [](std::unique_ptr<TwoSpheres> rig) {
+        EXPECT_TRUE(rig->s.step());
+        const std::size_t hot = rig->s.particles.id[0] == 0 ? 0 : 1;
+        return -rig->s.particles.heat_flow[hot];
+    };
+    const double delta = std::pow(3.0 * kForce / (4.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0);
+    EXPECT_LT(rel(first_flux(two_held_spheres(HeatModel::Chaudhuri, 1e-3, {},
+                                              HeatContactRadius::GeometricMean)),
+                  0.1411554 * std::cbrt(2.0)),
+              1e-6);
+    InteractionDef linear;
+    linear.normal = NormalLaw::LinearSpring;
+    const InteractionTable table({kBall}, {linear});
+    const double k_lin = linear_coefficients(table.get(0, 0), r_star, m_star).stiffness;
+    EXPECT_LT(rel(first_flux(two_held_spheres(HeatModel::Chaudhuri, 1e-3, linear)),
+                  100.0 * chaudhuri_conductance(1.0, 1.0, k_lin * delta, r_star, e_star)),
+              1e-9);
+    InteractionDef jkr;
+    jkr.normal = NormalLaw::Jkr;
+    jkr.surface_energy = 0.5;
+    const double a = jkr_contact_radius(0.5, e_star, r_star, delta);
+    const double f_rep = 4.0 * e_star * a * a * a / (3.0 * r_star);
+    EXPECT_GT(a, 1.01 * std::sqrt(r_star * delta));  // adhesion widens the contact
+    EXPECT_LT(rel(first_flux(two_held_spheres(HeatModel::Chaudhuri, 1e-3, jkr)),
+                  100.0 * chaudhuri_conductance(1.0, 1.0, f_rep, r_star, e_star)),
+              1e-9);
 }
 
 // A sphere resting on a floor held at T_w, gravity on: the contact force is

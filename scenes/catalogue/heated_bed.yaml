@@ -1,6 +1,7 @@
 # Heat conduction (force-laws.md 6.6): two and a half thousand beads at 20 C (293.15 K)
 # poured into a box whose floor is held at 100 C (373.15 K); the bed settles
-# in the first 0.4 s and then warms from below through its contacts.
+# in the first 0.3 s, warming from below through its contacts from the first
+# touch of the floor on.
 # Headline quantity: mean_temperature.png (mean, min and max particle
 # temperature over time) and floor_heat_flow.png (heat into the floor, W;
 # negative while the floor heats the bed).
@@ -8,10 +9,13 @@
 # Time scale, honestly: the beads are "thermally fast". Their specific heat
 # (1 J/(kg K)) is 840 times below glass's and their conductivity (50 W/(m K))
 # 50 times above it, and the DEM-softened E = 1e7 Pa (glass: 6e10) enlarges
-# the contact radii about 18 times. Conduction time scales as m c_p / h_c
-# (6.6.1), so the 2 s simulated here stand for several days of a real bed of
-# glass beads on a hot plate; only the shape of the curves carries over.
-# (dt sum(h)/(m c_p) stays near 0.02, far below the explicit update's limit,
+# the contact radii (6000)^(1/3) = 18 times. Conduction time scales as
+# m c_p / h_c (6.6.1), so the 1.2 s simulated here stand for
+# 840 x 50 x 18 x 1.2 s = about ten days of contact conduction in a real bed
+# of glass beads (where the gas in the gaps, which this model leaves out,
+# would in fact carry most of the heat). Only the shape of the curves
+# carries over.
+# (dt sum(h)/(m c_p) stays below 0.04, far below the explicit update's limit,
 # see summary.json heat.thermal_step_ratio_max.)
 grist: 1
 name: heated bed
@@ -19,7 +23,7 @@ seed: 7
 gravity: [0, 0, -9.81]
 domain: {min: [-0.05, -0.05, -0.02], max: [0.05, 0.05, 0.15]}
 time:
-  duration: 2.0
+  duration: 1.2
   # 1/12 of the shortest contact time (beads on the steel floor at the
   # 1.8 m/s of a fall over the domain height); `auto` would take 1/40 and
   # four times as many steps.
