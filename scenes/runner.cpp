@@ -195,6 +195,15 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
     std::printf("dt limit       %.4g s (recommended %.4g s)\n", e.limit, e.recommended);
     std::printf("skin           %.4g m\n", s.neighbor.skin);
     for (const std::string& note : built.mesh_notes) std::printf("mesh           %s\n", note.c_str());
+    if (s.heat) {
+        std::size_t fixed = 0;
+        for (std::size_t k = 0; k < s.walls.size(); ++k) fixed += s.heat->wall_fixed(k);
+        std::printf(
+            "heat           %s model, %s contact radius, %zu wall(s) at a fixed temperature\n",
+            s.heat->model == HeatModel::Chaudhuri ? "chaudhuri" : "rocky_linear",
+            s.heat->radius_rule == HeatContactRadius::Harmonic ? "harmonic" : "geometric_mean",
+            fixed);
+    }
 }
 
 // Also removes the temporary files a killed run (SIGKILL, power loss) may

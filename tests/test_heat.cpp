@@ -23,6 +23,7 @@
 #include "mesh.hpp"
 #include "output.hpp"
 #include "rng.hpp"
+#include "runner.hpp"
 #include "scene_loader.hpp"
 #include "system.hpp"
 #include "test_support.hpp"
@@ -346,6 +347,45 @@ std::vector<double> heated_drum(int threads, bool heat_on, HeatModel model = Hea
     return state;
 }
 
+// Energy bookkeeping of a whole bed (force-laws.md 6.6.1: Q_21 = -Q_12, and
+// the wall contacts): the heat the particles stored, sum m c_p (T - T_0),
+// equals the heat that left the hot floor, -sum over steps of dt x its heat
+// flow, to round-off (1e-9 relative), while 400 beads fall onto it and
+// bounce (contacts open and close, the list is rebuilt and re-sorted).
+TEST(HeatEngine, BedStoresWhatTheFloorGives) {
+    const Material beads{"beads", 2500.0, 5e6, 0.25};
+    InteractionDef def;
+    def.restitution = 0.3;
+    System s = testing::make_system({beads, testing::rigid_material()}, def, 5e-6, 2e-4);
+    s.gravity = {0, 0, -9.81};
+    s.neighbor.sort_every = 1;
+    s.walls.push_back(Wall::box("bin", Vec3{0, 0, 0}, Vec3{0.01, 0.01, 0.05}));
+    s.walls.push_back(Wall::plane("floor", Vec3{0, 0, 0.001}, Vec3{0, 0, 1}));
+    s.walls[0].material = s.walls[1].material = 1;
+    Rng rng(3);
+    for (int k = 0; k < 400; ++k)
+        s.add_sphere(
+            Vec3{rng.uniform(0.001, 0.009), rng.uniform(0.001, 0.009), rng.uniform(0.0015, 0.012)},
+            Vec3{0, 0, -0.5}, Vec3{}, rng.uniform(3e-4, 5e-4), 0);
+    HeatConduction heat = heat_for(2, HeatModel::RockyLinear, 5.0, 2.0);
+    heat.wall_temperature = {HeatConduction::adiabatic(), 400.0};
+    enable_heat(s, heat, 300.0);
+    s.initialize();
+    double from_floor = 0.0;
+    for (int k = 0; k < 3000; ++k) {
+        ASSERT_TRUE(s.step());
+        from_floor -= s.dt * s.heat->wall_heat_flow()[1];
+        EXPECT_EQ(s.heat->wall_heat_flow()[0], 0.0);
+    }
+    double stored = 0.0;
+    for (std::size_t p = 0; p < s.particles.size(); ++p)
+        stored += s.particles.mass[p] * 2.0 * (s.particles.temperature[p] - 300.0);
+    EXPECT_GT(stored, 0.0);
+    EXPECT_LT(rel(stored, from_floor), 1e-9) << stored << " vs " << from_floor;
+    RecordProperty("stored_J", text(stored));
+    RecordProperty("from_floor_J", text(from_floor));
+}
+
 // Source: docs/architecture.md (determinism): bitwise-identical state on 1
 // and 2 threads with heat on; and heat changes no mechanical bit (the
 // positions and velocities of the heat-off run, exactly).
@@ -561,6 +601,50 @@ TEST(HeatScene, TemperatureRoundTripsThroughParticleFiles) {
     std::ofstream(dir / "bad.csv") << "x,y,z,radius,temperature\n0,0,0.05,0.002,-3\n";
     EXPECT_THROW(read_particle_csv((dir / "bad.csv").string(), s, {"glass"}, 0, where, 275.0),
                  BuildError);
+    fs::remove_all(dir);
+}
+
+// `grist run` end to end (run_scene, in process) on the heat scene, with a
+// --set override of the model: every heat output is there (docs/outputs.md),
+// and the plot of a temperature column passes the column check.
+TEST(HeatScene, RunWritesEveryHeatOutput) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("grist_heat_run_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::string text = replaced(kHeatScene, "time: {duration: 0.1}", "time: {duration: 0.004}");
+    text +=
+        "output: {plot: true, plots: [{file: temperature.png, y: [mean_temperature, "
+        "max_temperature]}]}\n";
+    std::ofstream(dir / "heat.yaml") << text;
+    RunOptions options;
+    options.out_dir = (dir / "out").string();
+    options.threads = 1;
+    options.quiet = true;
+    options.overrides = {"heat.model=chaudhuri"};
+    ASSERT_EQ(run_scene((dir / "heat.yaml").string(), options), kExitOk);
+    auto first_line = [&](const char* file) {
+        std::ifstream in(dir / "out" / file);
+        std::string line;
+        std::getline(in, line);
+        return line;
+    };
+    EXPECT_EQ(first_line("series.csv"),
+              "time,particles,kinetic_energy,contacts,max_overlap_over_radius,mean_temperature,min_"
+              "temperature,"
+              "max_temperature");
+    EXPECT_NE(first_line("walls.csv").find(",floor_tz,floor_heat_flow,side_fx"), std::string::npos);
+    EXPECT_EQ(first_line("walls.csv").find("side_heat_flow"),
+              std::string::npos);  // adiabatic: no column
+    EXPECT_EQ(first_line("final_particles.csv"), "x,y,z,radius,material,vx,vy,vz,temperature");
+    std::stringstream summary;
+    summary << std::ifstream(dir / "out" / "summary.json").rdbuf();
+    for (const char* key :
+         {"\"heat\"", "\"model\": \"chaudhuri\"", "\"contact_radius\": \"geometric_mean\"",
+          "\"thermal_step_ratio_max\"", "\"wall_heat_flow_final\"", "\"floor\""})
+        EXPECT_NE(summary.str().find(key), std::string::npos) << key << "\n" << summary.str();
+    std::stringstream frame;
+    frame << std::ifstream(dir / "out" / "particles" / "particles_000000.vtp").rdbuf();
+    EXPECT_NE(frame.str().find("Name=\"temperature\""), std::string::npos);
     fs::remove_all(dir);
 }
 

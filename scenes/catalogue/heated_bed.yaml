@@ -69,4 +69,5 @@ output:
   plots:
     - {file: mean_temperature.png, y: [mean_temperature, min_temperature, max_temperature],
        y_label: "particle temperature (K)", title: "heated bed: particle temperatures"}
-    - {file: floor_heat_flow.png, y: floor_heat_flow, y_label: "heat into the floor (W)"}
+    - {file: floor_heat_flow.png, y: floor_heat_flow, y_label: "heat into the floor (W)",
+       title: "heated bed: heat flow into the hot floor (negative: the floor heats the bed)"}
