@@ -224,8 +224,15 @@ void remove_previous_outputs(const fs::path& dir, const std::vector<PlotDef>& pl
 std::string nonfinite_message(const NonFiniteReport& r) {
     std::ostringstream msg;
     msg << "non-finite " << r.field << " of particle id " << r.id << " at step " << r.step
-        << " (t = " << r.time << " s); the time step may be too large for the contact "
-           "stiffness, or two particles started overlapping deeply";
+        << " (t = " << r.time << " s); ";
+    if (r.field == "temperature")
+        msg << "the explicit temperature update diverged: dt sum(h)/(m c_p) went above 2 (use a "
+               "smaller dt or a "
+               "larger specific_heat), or a particle material conducts with no specific heat";
+    else
+        msg << "the time step may be too large for the contact stiffness, or two particles started "
+               "overlapping "
+               "deeply";
     return msg.str();
 }
 

@@ -192,6 +192,20 @@ TEST(HeatEngine, NormalForceOfEachLawSetsTheConductance) {
               1e-9);
 }
 
+// A thermal time step far beyond the explicit limit (dt h/(m c_p) ~ 1e9):
+// the temperatures diverge, and the step that makes one non-finite stops
+// the run naming the field "temperature" (no NaN reaches an output).
+TEST(HeatEngine, DivergingTemperatureIsReported) {
+    auto rig = two_held_spheres(HeatModel::Chaudhuri, 1.0);
+    rig->s.heat->specific_heat[0] = 1e-12;
+    bool ok = true;
+    for (int k = 0; k < 1000 && ok; ++k) ok = rig->s.step();
+    ASSERT_FALSE(ok);
+    ASSERT_TRUE(rig->s.nonfinite().has_value());
+    EXPECT_EQ(rig->s.nonfinite()->field, "temperature");
+    EXPECT_GT(rig->s.heat->max_step_ratio(), 2.0);
+}
+
 // A sphere resting on a floor held at T_w, gravity on: the contact force is
 // the weight m g, h = [4 k_p k_w / (k_p + k_w)] (3 m g R / (4 E*))^(1/3) with
 // E* of particle and wall materials (6.6.1 wall variant), and
@@ -646,6 +660,26 @@ TEST(HeatScene, RunWritesEveryHeatOutput) {
     frame << std::ifstream(dir / "out" / "particles" / "particles_000000.vtp").rdbuf();
     EXPECT_NE(frame.str().find("Name=\"temperature\""), std::string::npos);
     fs::remove_all(dir);
+}
+
+// A stream inserts its particles at its own temperature, next to a fill at
+// the scene's initial temperature (exact values).
+TEST(HeatScene, StreamParticlesStartAtTheStreamTemperature) {
+    std::string text = kHeatScene;
+    text += R"(  - name: hot
+    material: glass
+    radius: 1.5e-3
+    temperature: 350
+    stream: {region: {type: box, min: [-0.04, -0.04, 0.05], max: [0.04, 0.04, 0.08]}, mass_rate: 0.5}
+)";
+    const Scene scene = parse_scene(text, "heat.yaml");
+    coupling::Simulation sim;
+    build_simulation(scene, sim);
+    for (int k = 0; k < 200 && sim.dem.particles.size() <= 100; ++k) ASSERT_TRUE(sim.step());
+    const ParticleStore& p = sim.dem.particles;
+    ASSERT_GT(p.size(), 100u);
+    for (std::size_t i = 0; i < p.size(); ++i)
+        EXPECT_EQ(p.temperature[i] == 350.0, p.id[i] >= 100) << p.id[i] << " " << p.temperature[i];
 }
 
 }  // namespace
