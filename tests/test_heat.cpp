@@ -682,5 +682,30 @@ TEST(HeatScene, StreamParticlesStartAtTheStreamTemperature) {
         EXPECT_EQ(p.temperature[i] == 350.0, p.id[i] >= 100) << p.id[i] << " " << p.temperature[i];
 }
 
+// A particle file naming a material without specific_heat is refused when
+// the scene is built (the loader cannot see the file's materials), naming
+// the material and the missing key.
+TEST(HeatScene, ParticleFileMaterialWithoutSpecificHeatIsRefused) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("grist_heat_file_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::ofstream(dir / "mix.csv") << "x,y,z,radius,material\n0,0,0.05,0.002,steel\n";
+    std::string text = replaced(kHeatScene, "  - {materials: [glass, steel]}",
+                                "  - {materials: [glass, steel]}\n  - {materials: [steel, steel]}");
+    text += "  - {name: mix, material: glass, file: " + (dir / "mix.csv").string() + "}\n";
+    const Scene scene = parse_scene(text, (dir / "heat.yaml").string());
+    coupling::Simulation sim;
+    try {
+        build_simulation(scene, sim);
+        ADD_FAILURE() << "accepted";
+    } catch (const BuildError& e) {
+        EXPECT_NE(std::string(e.what()).find(
+                      "uses material 'steel', which has no specific_heat, needed by heat"),
+                  std::string::npos)
+            << e.what();
+    }
+    fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace grist::scene
