@@ -91,11 +91,32 @@ void check_output_names(const Scene& scene) {
 const std::vector<std::string> kSeriesColumns = {"time", "particles", "kinetic_energy", "contacts",
                                                   "max_overlap_over_radius"};
 
-// series.csv columns: the bond counts follow only in scenes with bonds.
+// series.csv: the columns above, the bond counts in scenes with bonds and
+// the particles' temperatures with heat on.
 std::vector<std::string> series_columns(const System& dem) {
     std::vector<std::string> columns = kSeriesColumns;
     if (dem.bonds.enabled()) columns.insert(columns.end(), {"bonds_intact", "bonds_broken"});
+    if (dem.heat)
+        for (const char* c : {"mean_temperature", "min_temperature", "max_temperature"})
+            columns.push_back(c);
     return columns;
+}
+
+struct TemperatureStats {
+    double mean = 0.0, min = 0.0, max = 0.0;  // K; all 0 while there are no particles
+};
+TemperatureStats temperature_stats(const ParticleStore& p) {
+    TemperatureStats t;
+    if (!p.thermal || p.temperature.empty()) return t;
+    double sum = 0.0;
+    t.min = t.max = p.temperature[0];
+    for (double v : p.temperature) {
+        sum += v;
+        t.min = std::min(t.min, v);
+        t.max = std::max(t.max, v);
+    }
+    t.mean = sum / static_cast<double>(p.temperature.size());
+    return t;
 }
 
 // Walls that move (prescribed motion or a Bullet body) also get their
@@ -108,6 +129,8 @@ std::vector<std::string> wall_csv_columns(const System& dem) {
         for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"}) columns.push_back(w.name + c);
         if (wall_moves(w))
             for (const char* c : {"_x", "_y", "_z", "_vx", "_vy", "_vz"}) columns.push_back(w.name + c);
+        if (dem.heat && dem.heat->wall_fixed(static_cast<std::size_t>(&w - dem.walls.data())))
+            columns.push_back(w.name + "_heat_flow");
     }
     return columns;
 }
@@ -179,6 +202,15 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
     std::printf("dt limit       %.4g s (recommended %.4g s)\n", e.limit, e.recommended);
     std::printf("skin           %.4g m\n", s.neighbor.skin);
     for (const std::string& note : built.mesh_notes) std::printf("mesh           %s\n", note.c_str());
+    if (s.heat) {
+        std::size_t fixed = 0;
+        for (std::size_t k = 0; k < s.walls.size(); ++k) fixed += s.heat->wall_fixed(k);
+        std::printf(
+            "heat           %s model, %s contact radius, %zu wall(s) at a fixed temperature\n",
+            s.heat->model == HeatModel::Chaudhuri ? "chaudhuri" : "rocky_linear",
+            s.heat->radius_rule == HeatContactRadius::Harmonic ? "harmonic" : "geometric_mean",
+            fixed);
+    }
 }
 
 // Also removes the temporary files a killed run (SIGKILL, power loss) may
@@ -201,8 +233,15 @@ void remove_previous_outputs(const fs::path& dir, const std::vector<PlotDef>& pl
 std::string nonfinite_message(const NonFiniteReport& r) {
     std::ostringstream msg;
     msg << "non-finite " << r.field << " of particle id " << r.id << " at step " << r.step
-        << " (t = " << r.time << " s); the time step may be too large for the contact "
-           "stiffness, or two particles started overlapping deeply";
+        << " (t = " << r.time << " s); ";
+    if (r.field == "temperature")
+        msg << "the explicit temperature update diverged: dt sum(h)/(m c_p) went above 2 (use a "
+               "smaller dt or a "
+               "larger specific_heat), or a particle material conducts with no specific heat";
+    else
+        msg << "the time step may be too large for the contact stiffness, or two particles started "
+               "overlapping "
+               "deeply";
     return msg.str();
 }
 
@@ -375,6 +414,10 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         if (dem.bonds.enabled())
             values.insert(values.end(), {static_cast<double>(dem.bonds.size()),
                                          static_cast<double>(dem.bonds.broken_count())});
+        if (dem.heat) {
+            const TemperatureStats t = temperature_stats(dem.particles);
+            values.insert(values.end(), {t.mean, t.min, t.max});
+        }
         series.add_row(values);
         std::vector<double> row{dem.time};
         for (std::size_t k = 0; k < dem.walls.size(); ++k) {
@@ -384,6 +427,9 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                 for (double v : {w.origin.x, w.origin.y, w.origin.z, w.velocity_now.x, w.velocity_now.y,
                                  w.velocity_now.z})
                     row.push_back(v);
+            if (dem.heat && dem.heat->wall_fixed(k))
+                row.push_back(k < dem.heat->wall_heat_flow().size() ? dem.heat->wall_heat_flow()[k]
+                                                                    : 0.0);
         }
         wall_series.add_row(row);
     };
@@ -554,6 +600,30 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             summary.set("bonds_formed", dem.bonds.formed_count());
             summary.set("bonds_intact", static_cast<std::uint64_t>(dem.bonds.size()));
             summary.set("bonds_broken", dem.bonds.broken_count());
+        }
+        if (dem.heat) {
+            const HeatConduction& heat = *dem.heat;
+            const TemperatureStats t = temperature_stats(dem.particles);
+            output::JsonObject h;
+            h.set("model", heat.model == HeatModel::Chaudhuri ? "chaudhuri" : "rocky_linear");
+            h.set("contact_radius",
+                  heat.radius_rule == HeatContactRadius::Harmonic ? "harmonic" : "geometric_mean");
+            h.set("mean_temperature_final", t.mean);
+            h.set("min_temperature_final", t.min);
+            h.set("max_temperature_final", t.max);
+            h.set("thermal_step_ratio_max", heat.max_step_ratio());
+            output::JsonObject walls;
+            for (std::size_t k = 0; k < dem.walls.size(); ++k)
+                if (heat.wall_fixed(k))
+                    walls.set(dem.walls[k].name,
+                              k < heat.wall_heat_flow().size() ? heat.wall_heat_flow()[k] : 0.0);
+            h.set("wall_heat_flow_final", walls);
+            summary.set("heat", h);
+            if (heat.max_step_ratio() > 0.5)
+                std::cerr << "grist: warning: dt sum(h)/(m c_p) reached " << heat.max_step_ratio()
+                          << "; the explicit temperature update oscillates above 1 and is unstable "
+                             "above 2: "
+                             "use a smaller dt or a larger specific heat\n";
         }
         output::write_json(out / "summary.json", summary);
 
