@@ -78,6 +78,7 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
     const Vec3* x = P.position.data();
     const Vec3* v = P.velocity.data();
     const Vec3* w = P.angular_velocity.data();
+    const Vec3* hk = P.half_kick.data();
     const double* rad = P.radius.data();
     const double* mass = P.mass.data();
     const std::uint16_t* mat = P.material.data();
@@ -116,6 +117,7 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         g.lever_j = rad[j] - 0.5 * g.overlap;
         // v_c = (v_i + w_i x r_ic) - (v_j + w_j x r_jc), r_ic = lever_i n, r_jc = -lever_j n
         g.contact_velocity = (v[i] + g.lever_i * cross(w[i], n)) - (v[j] - g.lever_j * cross(w[j], n));
+        g.normal_rate_correction = dot(hk[i] - hk[j], n);
         g.r_eff = rad[i] * rad[j] / rsum;
         g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
         g.radius_i = rad[i];
@@ -159,6 +161,7 @@ inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32
     const Vec3 contact_point = P.position[p] + g.lever_i * n;
     g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], n) -
                          wall.contact_velocity_at(contact_point, n);
+    g.normal_rate_correction = dot(P.half_kick[p], n);  // the wall's velocity is already that of t + dt
     g.r_eff = r;
     g.m_eff = P.mass[p];
     g.radius_i = r;

@@ -37,6 +37,11 @@ struct ContactGeometry {
     Vec3 spin_j;           // ... on j
     double rolling_inertia = 0.0;  // I_r of EPSD (force-laws.md 6.2.4); set only for EPSD laws
     double mass_min = 0.0;         // min(m_i, m_j) (wall: m_i); set only for Rocky adhesion (6.13)
+    // dot(dv_i - dv_j, n) with dv the particles' opening half kick: the
+    // contact velocity is that of the half step t + dt/2, and this term
+    // moves its normal part to t + dt, where the dashpot force acts
+    // (ParticleStore::half_kick; docs/accuracy.md).
+    double normal_rate_correction = 0.0;
 };
 
 // Per-contact state beyond the tangential spring, kept only by the laws that
@@ -327,7 +332,10 @@ struct ContactLaw {
             s = NormalSlot<N>::eval(p, g, lin, state);
         }
         const double overlap_rate = dot(g.contact_velocity, n);
-        const double f_n = s.elastic_force + s.normal_damping * overlap_rate;
+        // The dashpot acts on the overlap rate at the force's time t + dt
+        // (predicted from the half step); the tangential spring advances with
+        // the half-step velocity, the midpoint of the step.
+        const double f_n = s.elastic_force + s.normal_damping * (overlap_rate + g.normal_rate_correction);
         const Vec3 v_t = g.contact_velocity - overlap_rate * n;
 
         // force-laws.md 6.1.4 step 1: rotate the stored spring into the current

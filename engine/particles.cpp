@@ -15,6 +15,7 @@ void ParticleStore::add_sphere(ParticleId pid, const Vec3& x, const Vec3& v, con
     angular_velocity.push_back(omega);
     force.push_back(Vec3{});
     torque.push_back(Vec3{});
+    half_kick.push_back(Vec3{});
     radius.push_back(r);
     mass.push_back(m);
     inv_mass.push_back(1.0 / m);
@@ -46,6 +47,7 @@ static void for_each_field(ParticleStore& s, F&& f) {
     f(s.angular_velocity);
     f(s.force);
     f(s.torque);
+    f(s.half_kick);
     f(s.radius);
     f(s.mass);
     f(s.inv_mass);

@@ -23,6 +23,9 @@ struct ParticleStore {
     std::vector<Vec3> angular_velocity;  // rad/s
     std::vector<Vec3> force;             // N, sum of contact and body forces
     std::vector<Vec3> torque;            // N m, about the particle centre
+    // (dt/2) F/m of the step's opening half kick: added to the half-step
+    // velocity it predicts v(t + dt), which the dashpots use (System::step).
+    std::vector<Vec3> half_kick;         // m/s
     std::vector<double> radius;          // m
     std::vector<double> mass;            // kg
     std::vector<double> inv_mass;        // 1/kg

@@ -138,6 +138,7 @@ bool System::step() {
     Vec3* tw = P.torque.data();
     const double* im = P.inv_mass.data();
     const double* ii = P.inv_inertia.data();
+    Vec3* hk = P.half_kick.data();
     const Vec3* xr = reference_position_.data();
     const bool have_ref = reference_position_.size() == n;
     // Kick (half step) and drift; track the largest displacement since the
@@ -145,7 +146,9 @@ bool System::step() {
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : bad) if (parallel_)
     for (std::size_t p = 0; p < n; ++p) {
-        v[p] += (half * im[p]) * f[p];
+        const Vec3 dv = (half * im[p]) * f[p];
+        v[p] += dv;
+        hk[p] = dv;
         w[p] += (half * ii[p]) * t[p];
         x[p] += dt * v[p];
         bad |= !all_finite(x[p]);
