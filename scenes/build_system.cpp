@@ -609,6 +609,19 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         if (it == species.end()) species.push_back(SpeciesExtent{m, system.particles.radius[p]});
         else it->min_radius = std::min(it->min_radius, system.particles.radius[p]);
     }
+    // A bond joins two particles (force-laws.md 6.5: particle-particle only):
+    // a bond block on a pair whose material no particle source uses (a wall
+    // material) would never act, so it is refused rather than ignored.
+    for (const InteractionDefScene& d : scene.interactions) {
+        if (!d.bond) continue;
+        for (const std::string& name : {d.material_a, d.material_b}) {
+            const std::uint16_t m = material_index(built.material_names, name);
+            if (std::none_of(species.begin(), species.end(), [&](const SpeciesExtent& e) { return e.material == m; }))
+                throw BuildError(d.where, "bond: no particle has material '" + name +
+                                              "' (bonds join particles only, never a particle and a wall; "
+                                              "remove the bond block or give particles that material)");
+        }
+    }
     if (!built.streams.empty()) {
         auto streams = built.streams;
         system.before_step = [streams](System& s) {

@@ -481,6 +481,26 @@ TEST(BondKeys, BondPeriodSetsTheTimeStep) {
                 1e-12 * period);
 }
 
+// Bonds join particles only (force-laws.md 6.5): a bond block on a pair with
+// a material no particle has (a wall's) would never act, so building the
+// scene refuses it, located at the interaction entry.
+TEST(BondKeys, BondWithAWallMaterialIsRefused) {
+    std::string text = replaced(kBondScene, "interactions:\n  - materials: [rock, rock]\n",
+                                "  - {name: steel, density: 7800, youngs_modulus: 2.0e11, poisson_ratio: 0.3}\n"
+                                "interactions:\n  - materials: [rock, steel]\n");
+    text = replaced(text, "particles:\n", "  - materials: [rock, rock]\nparticles:\n");
+    const scene::Scene s = scene::parse_scene(text, "bonds.yaml");
+    coupling::Simulation sim;
+    try {
+        (void)scene::build_simulation(s, sim);
+        FAIL() << "a bond with a wall material was accepted";
+    } catch (const scene::BuildError& e) {
+        EXPECT_EQ(e.where.key_path, "interactions[0]");
+        EXPECT_GT(e.where.line, 0);
+        EXPECT_NE(std::string(e.what()).find("no particle has material 'steel'"), std::string::npos) << e.what();
+    }
+}
+
 TEST(BondKeys, BadValuesAreRefusedAtTheirLine) {
     const BadBond cases[] = {
         {"radius_ratio: 0.8", "radius_ratio: 1.5", "interactions[0].bond.radius_ratio",
