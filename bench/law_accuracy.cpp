@@ -53,15 +53,15 @@ namespace fs = std::filesystem;
 
 // The beads of the report: a stiffness-scaled glass-like material typical of
 // equipment scenes (the dense bed's size, a ten times stiffer modulus).
-constexpr double kRadius = 1.5e-3;     // m
-constexpr double kDensity = 2500.0;    // kg/m^3
-constexpr double kYoungs = 5e7;        // Pa
+constexpr double kRadius = 1.5e-3;   // m
+constexpr double kDensity = 2500.0;  // kg/m^3
+constexpr double kYoungs = 5e7;      // Pa
 constexpr double kPoisson = 0.3;
 constexpr double kRestitution = 0.5;
-constexpr double kFriction = 0.1;      // oblique case: gross sliding at 45 degrees (8.5)
-constexpr double kSpeed = 1.0;         // m/s
-constexpr double kObliqueAngle = 45.0; // degrees from the normal
-constexpr double kSurfaceEnergy = 0.5; // J/m^2, JKR
+constexpr double kFriction = 0.1;       // oblique case: gross sliding at 45 degrees (8.5)
+constexpr double kSpeed = 1.0;          // m/s
+constexpr double kObliqueAngle = 45.0;  // degrees from the normal
+constexpr double kSurfaceEnergy = 0.5;  // J/m^2, JKR
 constexpr double kReferenceSteps = 4000.0;
 
 struct Law {
@@ -95,20 +95,26 @@ std::vector<Law> laws() {
 }
 
 enum class Case { Pair, Wall, Oblique };
-const char* case_name(Case c) { return c == Case::Pair ? "pair" : c == Case::Wall ? "wall" : "oblique"; }
+const char* case_name(Case c) {
+    return c == Case::Pair ? "pair" : c == Case::Wall ? "wall" : "oblique";
+}
 
 struct Outcome {
     bool stable = true;
     double restitution = 0.0;
-    double contact_time = 0.0;  // s, geometric contact (overlap > 0), crossings interpolated
-    double peak_overlap = 0.0;  // m, largest overlap at a step
-    double rebound_angle = 0.0; // degrees from the normal (oblique only)
+    double contact_time = 0.0;   // s, geometric contact (overlap > 0), crossings interpolated
+    double peak_overlap = 0.0;   // m, largest overlap at a step
+    double rebound_angle = 0.0;  // degrees from the normal (oblique only)
     double dt = 0.0;
     std::uint64_t steps = 0;
 };
 
-Material bead() { return Material{"bead", kDensity, kYoungs, kPoisson}; }
-Material rigid() { return Material{"rigid", 7800.0, 1e40, 0.3}; }
+Material bead() {
+    return Material{"bead", kDensity, kYoungs, kPoisson};
+}
+Material rigid() {
+    return Material{"rigid", 7800.0, 1e40, 0.3};
+}
 
 System make_system(const InteractionDef& def, double dt) {
     System s;
@@ -141,8 +147,9 @@ Outcome impact(const InteractionDef& def, Case c, double dt, double phase = 0.0)
     }
     s.initialize();
     auto overlap = [&] {
-        return c == Case::Pair ? 2.0 * kRadius - norm(s.particles.position[1] - s.particles.position[0])
-                               : kRadius - s.particles.position[0].x;
+        return c == Case::Pair
+                   ? 2.0 * kRadius - norm(s.particles.position[1] - s.particles.position[0])
+                   : kRadius - s.particles.position[0].x;
     };
     Outcome out;
     out.dt = dt;
@@ -189,55 +196,56 @@ ClosedForm closed_form(const Law& law, Case c) {
     const double m_eff = c == Case::Pair ? m / 2 : m;
     const double r_eff = c == Case::Pair ? kRadius / 2 : kRadius;
     const PairParams& p = s.table.get(0, c == Case::Pair ? 0 : 1);
-    const double vn = c == Case::Oblique ? kSpeed * std::cos(kObliqueAngle * std::numbers::pi / 180.0) : kSpeed;
+    const double vn =
+        c == Case::Oblique ? kSpeed * std::cos(kObliqueAngle * std::numbers::pi / 180.0) : kSpeed;
     ClosedForm f;
     const double e = kRestitution;
     switch (law.def.normal) {
-    case NormalLaw::HertzMindlin: {
-        // 8.3: e_out = e_in; t_c / t_c,el = 1.0934 and delta_max / delta_el = 0.7875 at e = 0.5
-        // (4 digits); elastic t_c = 2.94328 delta_el / v (8.1).
-        const double d_el = hertz_peak_overlap(m_eff, r_eff, p.e_star, vn);
-        f.restitution = e;
-        f.contact_time = 1.0934 * 2.94328 * d_el / vn;
-        f.peak_overlap = 0.7875 * d_el;
-        break;
-    }
-    case NormalLaw::LinearSpring: {
-        // Damped oscillator (6.11): omega_d = sqrt(k/m* - (c/2m*)^2), t_c = pi / omega_d,
-        // peak at t_p = atan(omega_d / zeta_w) / omega_d with zeta_w = c / 2m*.
-        const LinearCoefficients lc = linear_coefficients(p, r_eff, m_eff);
-        const double zw = lc.damping / (2 * m_eff);
-        const double wd = std::sqrt(lc.stiffness / m_eff - zw * zw);
-        const double tp = std::atan2(wd, zw) / wd;
-        f.restitution = e;
-        f.contact_time = std::numbers::pi / wd;
-        f.peak_overlap = vn / wd * std::exp(-zw * tp) * std::sin(wd * tp);
-        break;
-    }
-    case NormalLaw::HystereticSpring: {
-        // 6.9 with b_n = 0: loading K1 = 5 Y R*, unloading K2 = K1 / e^2.
-        const double k1 = p.hyst_k1_per_radius * r_eff, k2 = p.hyst_k2_ratio * k1;
-        f.restitution = std::sqrt(k1 / k2);
-        f.peak_overlap = vn * std::sqrt(m_eff / k1);
-        // Geometric contact lasts beyond the force-active time: after unloading the
-        // overlap relaxes from delta_0 = delta_max (1 - K1/K2) at the rebound speed.
-        const double d0 = f.peak_overlap * (1.0 - k1 / k2);
-        f.contact_time = hysteretic_contact_time(m_eff, k1, k2) + d0 / (f.restitution * vn);
-        break;
-    }
-    case NormalLaw::RockyHysteresis: {
-        // 6.12 with lambda = 0: K_nl from the particle sizes, K_nu = K_nl / epsilon^2; the same
-        // bilinear cycle as 6.9.
-        const double k1 = rocky_loading_stiffness(p, kRadius, c == Case::Pair ? kRadius : 0.0);
-        const double k2 = p.rocky_unload_ratio * k1;
-        f.restitution = std::sqrt(k1 / k2);
-        f.peak_overlap = vn * std::sqrt(m_eff / k1);
-        const double d0 = f.peak_overlap * (1.0 - k1 / k2);
-        f.contact_time = hysteretic_contact_time(m_eff, k1, k2) + d0 / (f.restitution * vn);
-        break;
-    }
-    case NormalLaw::Jkr:
-        break;  // no closed-form impact; the converged run is the reference
+        case NormalLaw::HertzMindlin: {
+            // 8.3: e_out = e_in; t_c / t_c,el = 1.0934 and delta_max / delta_el = 0.7875 at e = 0.5
+            // (4 digits); elastic t_c = 2.94328 delta_el / v (8.1).
+            const double d_el = hertz_peak_overlap(m_eff, r_eff, p.e_star, vn);
+            f.restitution = e;
+            f.contact_time = 1.0934 * 2.94328 * d_el / vn;
+            f.peak_overlap = 0.7875 * d_el;
+            break;
+        }
+        case NormalLaw::LinearSpring: {
+            // Damped oscillator (6.11): omega_d = sqrt(k/m* - (c/2m*)^2), t_c = pi / omega_d,
+            // peak at t_p = atan(omega_d / zeta_w) / omega_d with zeta_w = c / 2m*.
+            const LinearCoefficients lc = linear_coefficients(p, r_eff, m_eff);
+            const double zw = lc.damping / (2 * m_eff);
+            const double wd = std::sqrt(lc.stiffness / m_eff - zw * zw);
+            const double tp = std::atan2(wd, zw) / wd;
+            f.restitution = e;
+            f.contact_time = std::numbers::pi / wd;
+            f.peak_overlap = vn / wd * std::exp(-zw * tp) * std::sin(wd * tp);
+            break;
+        }
+        case NormalLaw::HystereticSpring: {
+            // 6.9 with b_n = 0: loading K1 = 5 Y R*, unloading K2 = K1 / e^2.
+            const double k1 = p.hyst_k1_per_radius * r_eff, k2 = p.hyst_k2_ratio * k1;
+            f.restitution = std::sqrt(k1 / k2);
+            f.peak_overlap = vn * std::sqrt(m_eff / k1);
+            // Geometric contact lasts beyond the force-active time: after unloading the
+            // overlap relaxes from delta_0 = delta_max (1 - K1/K2) at the rebound speed.
+            const double d0 = f.peak_overlap * (1.0 - k1 / k2);
+            f.contact_time = hysteretic_contact_time(m_eff, k1, k2) + d0 / (f.restitution * vn);
+            break;
+        }
+        case NormalLaw::RockyHysteresis: {
+            // 6.12 with lambda = 0: K_nl from the particle sizes, K_nu = K_nl / epsilon^2; the same
+            // bilinear cycle as 6.9.
+            const double k1 = rocky_loading_stiffness(p, kRadius, c == Case::Pair ? kRadius : 0.0);
+            const double k2 = p.rocky_unload_ratio * k1;
+            f.restitution = std::sqrt(k1 / k2);
+            f.peak_overlap = vn * std::sqrt(m_eff / k1);
+            const double d0 = f.peak_overlap * (1.0 - k1 / k2);
+            f.contact_time = hysteretic_contact_time(m_eff, k1, k2) + d0 / (f.restitution * vn);
+            break;
+        }
+        case NormalLaw::Jkr:
+            break;  // no closed-form impact; the converged run is the reference
     }
     if (c == Case::Oblique && law.def.normal != NormalLaw::Jkr) {
         // 8.5, gross sliding throughout: v_t' = v_t - mu (1 + e) v_n, v_n' = e v_n.
@@ -280,7 +288,8 @@ Cost bed_cost(const InteractionDef& def, double dt, int steps) {
             for (int k = 0; k < kSide; ++k) {
                 const Vec3 x{kRadius + i * spacing, kRadius + j * spacing, kRadius + k * spacing};
                 const Vec3 v{0.01 * jitter(), 0.01 * jitter(), 0.01 * jitter()};
-                s.add_sphere(x + Vec3{0.05, 0.05, 0.05} * (1e-3 * kRadius) * jitter(), v, Vec3{}, kRadius, 0);
+                s.add_sphere(x + Vec3{0.05, 0.05, 0.05} * (1e-3 * kRadius) * jitter(), v, Vec3{},
+                             kRadius, 0);
             }
     s.initialize();
     for (int k = 0; k < 50; ++k) s.step();  // first rebuild and history outside the timing
@@ -294,7 +303,8 @@ Cost bed_cost(const InteractionDef& def, double dt, int steps) {
             ++samples;
         }
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Cost c;
     const double mean_contacts = contacts / samples;
     c.ns_per_contact_step = 1e9 * wall / (steps * mean_contacts);
@@ -303,7 +313,9 @@ Cost bed_cost(const InteractionDef& def, double dt, int steps) {
     return c;
 }
 
-double rel_error(double got, double ref) { return std::fabs(got - ref) / std::fabs(ref); }
+double rel_error(double got, double ref) {
+    return std::fabs(got - ref) / std::fabs(ref);
+}
 
 std::string fmt(double v, const char* f = "%.4g") {
     if (std::isnan(v)) return "-";
@@ -332,8 +344,10 @@ int main(int argc, char** argv) {
     bool quick = false;
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
-        if (arg == "--out" && a + 1 < argc) out = argv[++a];
-        else if (arg == "--quick") quick = true;
+        if (arg == "--out" && a + 1 < argc)
+            out = argv[++a];
+        else if (arg == "--quick")
+            quick = true;
         else {
             std::fprintf(stderr, "usage: law_accuracy [--out DIR] [--quick]\n");
             return 2;
@@ -342,7 +356,8 @@ int main(int argc, char** argv) {
     fs::create_directories(out);
     omp_set_num_threads(1);
     const std::vector<double> steps_per_contact =
-        quick ? std::vector<double>{10, 40, 160} : std::vector<double>{5, 10, 20, 40, 80, 160, 320, 640};
+        quick ? std::vector<double>{10, 40, 160}
+              : std::vector<double>{5, 10, 20, 40, 80, 160, 320, 640};
     const Case cases[] = {Case::Pair, Case::Wall, Case::Oblique};
     const double rayleigh = rayleigh_time(kRadius, kDensity, bead().shear_modulus(), kPoisson);
 
@@ -356,8 +371,9 @@ int main(int argc, char** argv) {
             // then again on the law's own measured contact time.
             const System s = make_system(all[l].def, 1.0);
             const double m = kDensity * (4.0 / 3.0) * std::numbers::pi * std::pow(kRadius, 3);
-            const double guess = hertz_contact_time(c == Case::Pair ? m / 2 : m, c == Case::Pair ? kRadius / 2 : kRadius,
-                                                    s.table.get(0, c == Case::Pair ? 0 : 1).e_star, kSpeed);
+            const double guess = hertz_contact_time(
+                c == Case::Pair ? m / 2 : m, c == Case::Pair ? kRadius / 2 : kRadius,
+                s.table.get(0, c == Case::Pair ? 0 : 1).e_star, kSpeed);
             Outcome first = impact(all[l].def, c, guess / 200.0);
             const double tc = first.stable ? first.contact_time : guess;
             reference[l].push_back(impact(all[l].def, c, tc / kReferenceSteps));
@@ -370,21 +386,27 @@ int main(int argc, char** argv) {
     for (std::size_t l = 0; l < all.size(); ++l) {
         cost[l] = bed_cost(all[l].def, dt_cost, quick ? 300 : 2000);
         cost_csv << all[l].name << ',' << fmt(cost[l].ns_per_contact_step) << ','
-                 << fmt(cost[l].contacts_per_particle) << ',' << fmt(cost[l].particle_steps_per_second) << '\n';
-        std::printf("cost %-24s %7.1f ns per contact-step, %.2f contacts per particle, %.3g particle-steps/s\n",
-                    all[l].name, cost[l].ns_per_contact_step, cost[l].contacts_per_particle,
-                    cost[l].particle_steps_per_second);
+                 << fmt(cost[l].contacts_per_particle) << ','
+                 << fmt(cost[l].particle_steps_per_second) << '\n';
+        std::printf(
+            "cost %-24s %7.1f ns per contact-step, %.2f contacts per particle, %.3g "
+            "particle-steps/s\n",
+            all[l].name, cost[l].ns_per_contact_step, cost[l].contacts_per_particle,
+            cost[l].particle_steps_per_second);
     }
     write_atomic(out / "law_cost.csv", cost_csv.str());
 
     std::ostringstream csv, md;
-    csv << "law,case,steps_per_contact,dt,dt_over_rayleigh,stable,restitution,contact_time,peak_overlap,"
+    csv << "law,case,steps_per_contact,dt,dt_over_rayleigh,stable,restitution,contact_time,peak_"
+           "overlap,"
            "rebound_angle_deg,err_restitution,err_contact_time,err_peak_overlap,err_rebound_angle,"
            "wall_s_per_sim_s_1e5_contacts\n";
-    md << "| law | case | N = t_c/dt | dt/dt_R | e err | t_c err | overlap err | angle err | wall s per sim s (1e5 contacts) |\n"
+    md << "| law | case | N = t_c/dt | dt/dt_R | e err | t_c err | overlap err | angle err | wall "
+          "s per sim s (1e5 contacts) |\n"
        << "|---|---|---|---|---|---|---|---|---|\n";
     std::ostringstream check;
-    check << "| law | case | quantity | converged (N = " << kReferenceSteps << ") | closed form | rel. diff |\n"
+    check << "| law | case | quantity | converged (N = " << kReferenceSteps
+          << ") | closed form | rel. diff |\n"
           << "|---|---|---|---|---|---|\n";
     for (std::size_t l = 0; l < all.size(); ++l) {
         for (std::size_t ci = 0; ci < 3; ++ci) {
@@ -393,13 +415,15 @@ int main(int argc, char** argv) {
             const ClosedForm cf = closed_form(all[l], c);
             auto add_check = [&](const char* q, double conv, double form) {
                 if (std::isnan(form)) return;
-                check << "| " << all[l].name << " | " << case_name(c) << " | " << q << " | " << fmt(conv, "%.6g")
-                      << " | " << fmt(form, "%.6g") << " | " << fmt(rel_error(conv, form), "%.1e") << " |\n";
+                check << "| " << all[l].name << " | " << case_name(c) << " | " << q << " | "
+                      << fmt(conv, "%.6g") << " | " << fmt(form, "%.6g") << " | "
+                      << fmt(rel_error(conv, form), "%.1e") << " |\n";
             };
             add_check("restitution", ref.restitution, cf.restitution);
             add_check("contact time (s)", ref.contact_time, cf.contact_time);
             add_check("peak overlap (m)", ref.peak_overlap, cf.peak_overlap);
-            if (c == Case::Oblique) add_check("rebound angle (deg)", ref.rebound_angle, cf.rebound_angle);
+            if (c == Case::Oblique)
+                add_check("rebound angle (deg)", ref.rebound_angle, cf.rebound_angle);
             for (double n : steps_per_contact) {
                 const double dt = ref.contact_time / n;
                 // Root mean square of the errors over kPhases start offsets; the values
@@ -409,7 +433,8 @@ int main(int argc, char** argv) {
                 double e_e = 0.0, e_t = 0.0, e_d = 0.0, e_a = 0.0;
                 bool stable = o.stable;
                 for (int ph = 0; ph < kPhases; ++ph) {
-                    const Outcome q = ph == 0 ? o : impact(all[l].def, c, dt, static_cast<double>(ph) / kPhases);
+                    const Outcome q =
+                        ph == 0 ? o : impact(all[l].def, c, dt, static_cast<double>(ph) / kPhases);
                     stable = stable && q.stable;
                     e_e += std::pow(rel_error(q.restitution, ref.restitution), 2) / kPhases;
                     e_t += std::pow(rel_error(q.contact_time, ref.contact_time), 2) / kPhases;
@@ -421,21 +446,22 @@ int main(int argc, char** argv) {
                 e_d = std::sqrt(e_d);
                 e_a = c == Case::Oblique ? std::sqrt(e_a) : NAN;
                 const double wall_cost = cost[l].ns_per_contact_step * 1e-9 * 1e5 / dt;
-                csv << all[l].name << ',' << case_name(c) << ',' << n << ',' << fmt(dt, "%.6e") << ','
-                    << fmt(dt / rayleigh) << ',' << (stable ? 1 : 0) << ',';
+                csv << all[l].name << ',' << case_name(c) << ',' << n << ',' << fmt(dt, "%.6e")
+                    << ',' << fmt(dt / rayleigh) << ',' << (stable ? 1 : 0) << ',';
                 if (stable)
                     csv << fmt(o.restitution, "%.8g") << ',' << fmt(o.contact_time, "%.8g") << ','
-                        << fmt(o.peak_overlap, "%.8g") << ',' << (c == Case::Oblique ? fmt(o.rebound_angle, "%.8g") : "")
-                        << ',' << fmt(e_e, "%.3e") << ',' << fmt(e_t, "%.3e") << ',' << fmt(e_d, "%.3e") << ','
-                        << (c == Case::Oblique ? fmt(e_a, "%.3e") : "");
+                        << fmt(o.peak_overlap, "%.8g") << ','
+                        << (c == Case::Oblique ? fmt(o.rebound_angle, "%.8g") : "") << ','
+                        << fmt(e_e, "%.3e") << ',' << fmt(e_t, "%.3e") << ',' << fmt(e_d, "%.3e")
+                        << ',' << (c == Case::Oblique ? fmt(e_a, "%.3e") : "");
                 else
                     csv << ",,,,,,,";
                 csv << ',' << fmt(wall_cost, "%.4g") << '\n';
-                md << "| " << all[l].name << " | " << case_name(c) << " | " << n << " | " << fmt(dt / rayleigh, "%.3f")
-                   << " | ";
+                md << "| " << all[l].name << " | " << case_name(c) << " | " << n << " | "
+                   << fmt(dt / rayleigh, "%.3f") << " | ";
                 if (stable)
-                    md << fmt(e_e, "%.1e") << " | " << fmt(e_t, "%.1e") << " | " << fmt(e_d, "%.1e") << " | "
-                       << (c == Case::Oblique ? fmt(e_a, "%.1e") : "-");
+                    md << fmt(e_e, "%.1e") << " | " << fmt(e_t, "%.1e") << " | " << fmt(e_d, "%.1e")
+                       << " | " << (c == Case::Oblique ? fmt(e_a, "%.1e") : "-");
                 else
                     md << "unstable | | |";
                 md << " | " << fmt(wall_cost, "%.3g") << " |\n";
@@ -446,25 +472,31 @@ int main(int argc, char** argv) {
     write_atomic(out / "law_accuracy.csv", csv.str());
     std::ostringstream doc;
     doc << "# Speed against error per normal law (bench/law_accuracy)\n\n"
-        << "Bead R = " << kRadius << " m, rho = " << kDensity << ", E = " << kYoungs << " Pa, nu = " << kPoisson
-        << ", e = " << kRestitution << ", mu = " << kFriction << ", impact speed " << kSpeed
-        << " m/s (oblique: " << kObliqueAngle << " deg); Rayleigh time dt_R = " << fmt(rayleigh, "%.4e")
+        << "Bead R = " << kRadius << " m, rho = " << kDensity << ", E = " << kYoungs
+        << " Pa, nu = " << kPoisson << ", e = " << kRestitution << ", mu = " << kFriction
+        << ", impact speed " << kSpeed << " m/s (oblique: " << kObliqueAngle
+        << " deg); Rayleigh time dt_R = " << fmt(rayleigh, "%.4e")
         << " s. Errors are relative to the same law at N = " << kReferenceSteps
-        << " steps per contact, root mean square over four offsets of the first touch within a step.\n\n## Model check (converged run against the closed form)\n\n"
+        << " steps per contact, root mean square over four offsets of the first touch within a "
+           "step.\n\n## Model check (converged run against the closed form)\n\n"
         << check.str() << "\n## Per-contact cost (dense lattice bed, one thread)\n\n"
-        << "| law | ns per contact-step | contacts per particle | particle-steps/s |\n|---|---|---|---|\n";
+        << "| law | ns per contact-step | contacts per particle | particle-steps/s "
+           "|\n|---|---|---|---|\n";
     for (std::size_t l = 0; l < all.size(); ++l)
         doc << "| " << all[l].name << " | " << fmt(cost[l].ns_per_contact_step, "%.1f") << " | "
-            << fmt(cost[l].contacts_per_particle, "%.2f") << " | " << fmt(cost[l].particle_steps_per_second, "%.3g")
-            << " |\n";
+            << fmt(cost[l].contacts_per_particle, "%.2f") << " | "
+            << fmt(cost[l].particle_steps_per_second, "%.3g") << " |\n";
     doc << "\n## Errors per step\n\n" << md.str();
     write_atomic(out / "law_accuracy.md", doc.str());
 
     // Plot: one panel per error, x = the wall time per simulated second, one line per law.
     std::ostringstream gp;
-    gp << "set terminal pngcairo size 1400,1000 font ',10' noenhanced\nset output '" << (out / "law_accuracy.png").string()
-       << "'\nset datafile separator ','\nset logscale xy\nset key left bottom font ',8'\nset grid\n"
-       << "set multiplot layout 2,2 title 'Grist contact laws: error against cost (bench/law_accuracy)'\n"
+    gp << "set terminal pngcairo size 1400,1000 font ',10' noenhanced\nset output '"
+       << (out / "law_accuracy.png").string()
+       << "'\nset datafile separator ','\nset logscale xy\nset key left bottom font ',8'\nset "
+          "grid\n"
+       << "set multiplot layout 2,2 title 'Grist contact laws: error against cost "
+          "(bench/law_accuracy)'\n"
        << "set xlabel 'wall s per simulated s, 1e5 contacts, 1 thread'\n";
     const char* panels[][3] = {{"restitution error (pair)", "pair", "11"},
                                {"contact time error (wall)", "wall", "12"},
@@ -473,8 +505,9 @@ int main(int argc, char** argv) {
     for (const auto& panel : panels) {
         gp << "set title '" << panel[0] << "'\nset ylabel 'relative error'\nplot ";
         for (std::size_t l = 0; l < all.size(); ++l) {
-            gp << (l ? ", " : "") << "'" << (out / "law_accuracy.csv").string() << "' using (strcol(2) eq '" << panel[1]
-               << "' && strcol(1) eq '" << all[l].name << "' && $" << panel[2] << " > 0 ? $15 : NaN):"
+            gp << (l ? ", " : "") << "'" << (out / "law_accuracy.csv").string()
+               << "' using (strcol(2) eq '" << panel[1] << "' && strcol(1) eq '" << all[l].name
+               << "' && $" << panel[2] << " > 0 ? $15 : NaN):"
                << "(column(" << panel[2] << ")) with linespoints title '" << all[l].name << "'";
         }
         gp << "\n";
@@ -482,7 +515,8 @@ int main(int argc, char** argv) {
     gp << "unset multiplot\n";
     write_atomic(out / "law_accuracy.gp", gp.str());
     const std::string cmd = "gnuplot '" + (out / "law_accuracy.gp").string() + "'";
-    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "law_accuracy: gnuplot failed; the CSV and Markdown are written\n");
+    if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "law_accuracy: gnuplot failed; the CSV and Markdown are written\n");
     std::printf("wrote %s/law_accuracy.{csv,md,png} and law_cost.csv\n", out.c_str());
     return 0;
 }
