@@ -195,8 +195,11 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
     if (!built.streams.empty()) std::printf(" (+ %zu stream source(s))", built.streams.size());
     std::printf("\nwalls          %zu\n", s.walls.size());
     std::printf("Rayleigh time  %.4g s\n", e.rayleigh);
-    std::printf("contact time   %.4g s (Hertz at %.3g m/s impact; shortest pair %s)\n", e.contact_time,
-                e.impact_speed, e.contact_pair.c_str());
+    // Each law's own contact time (timestep.hpp): Hertz-type laws at the
+    // scene's impact speed, linear and hysteretic springs from their
+    // stiffness, a bond from its half period.
+    std::printf("contact time   %.4g s (shortest pair %s; Hertz-type laws at a %.3g m/s impact)\n",
+                e.contact_time, e.contact_pair.c_str(), e.impact_speed);
     std::printf("dt             %.4g s (%s) = %.3f x Rayleigh, 1/%.1f of the contact time\n", s.dt,
                 built.dt_auto ? "auto" : "given", s.dt / e.rayleigh, e.contact_time / s.dt);
     std::printf("dt limit       %.4g s (recommended %.4g s)\n", e.limit, e.recommended);
