@@ -1,5 +1,6 @@
 // The bond store of bonds.hpp: formation by a cell search, resolution of
 // stable ids to indices, and the per-step bond law of force-laws.md 6.5.
+#include "cell_grid.hpp"
 #include "bonds.hpp"
 
 #include <algorithm>
@@ -96,14 +97,7 @@ std::size_t BondStore::form_due(const ParticleStore& P, double time) {
         }
         r_max = std::max(r_max, P.radius[p]);
     }
-    double cell = std::max(2.0 * c_max * r_max, 1e-12);
-    const double cell_limit = 2.0 * static_cast<double>(n) + 64.0;
-    for (;;) {
-        double total = 1.0;
-        for (int a = 0; a < 3; ++a) total *= std::floor((hi[a] - lo[a]) / cell) + 1.0;
-        if (total <= cell_limit) break;
-        cell *= 1.26;
-    }
+    const double cell = coarsened_cell_size(lo, hi, std::max(2.0 * c_max * r_max, 1e-12), n);
     std::array<std::int64_t, 3> dims{};
     for (int a = 0; a < 3; ++a)
         dims[a] = static_cast<std::int64_t>(std::floor((hi[a] - lo[a]) / cell)) + 1;

@@ -8,6 +8,7 @@
 
 #include <omp.h>
 
+#include "cell_grid.hpp"
 #include "contact_kernels.hpp"
 
 namespace grist {
@@ -325,16 +326,8 @@ void System::rebuild(bool resort) {
             });
             range_margin_ = std::max(range_margin_, range);
         }
-    double cell = std::max(2.0 * r_max + neighbor.skin + range_margin_, 1e-12);
+    const double cell = coarsened_cell_size(lo, hi, std::max(2.0 * r_max + neighbor.skin + range_margin_, 1e-12), n);
     std::array<int, 3> dims{};
-    const double cell_limit = 2.0 * static_cast<double>(n) + 64.0;
-    for (;;) {
-        // Count in double first: a far-flung particle must not overflow int.
-        double total = 1.0;
-        for (int a = 0; a < 3; ++a) total *= std::floor((hi[a] - lo[a]) / cell) + 1.0;
-        if (total <= cell_limit) break;
-        cell *= 1.26;
-    }
     for (int a = 0; a < 3; ++a) dims[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1;
     const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
     // Cells are numbered with the longest axis varying slowest, so after a

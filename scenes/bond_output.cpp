@@ -35,18 +35,7 @@ void write_bonds_vtp(const std::filesystem::path& file, const BondStore& bonds,
     finite(utilisation, "utilisation");
     std::string xml;
     xml.reserve(512 + nb * 260);
-    xml +=
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
-        "byte_order=\"LittleEndian\">\n";
-    xml += "  <PolyData>\n    <FieldData>\n";
-    for (const char* name : {"TIME", "TimeValue"}) {
-        xml += "      <DataArray type=\"Float64\" Name=\"";
-        xml += name;
-        xml += "\" NumberOfTuples=\"1\" format=\"ascii\">" + format_number(time) + "</DataArray>\n";
-    }
-    xml += "    </FieldData>\n    <Piece NumberOfPoints=\"" + std::to_string(2 * nb) +
-           "\" NumberOfLines=\"" + std::to_string(nb) + "\">\n      <Points>\n";
-    xml += "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    xml += vtp_polydata_opening(time, 2 * nb, "Lines", nb);
     for (std::size_t k = 0; k < nb; ++k)
         for (std::uint32_t p : {bonds.i[k], bonds.j[k]}) {
             const Vec3& x = particles.position[p];

@@ -14,18 +14,7 @@ void write_mesh_vtp(const std::filesystem::path& file, const Wall& wall, double 
     const std::size_t nv = mesh.vertex_count(), nt = mesh.triangle_count();
     std::string xml;
     xml.reserve(256 + nv * 60 + nt * 200);
-    xml +=
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
-        "byte_order=\"LittleEndian\">\n";
-    xml += "  <PolyData>\n    <FieldData>\n";
-    for (const char* name : {"TIME", "TimeValue"}) {
-        xml += "      <DataArray type=\"Float64\" Name=\"";
-        xml += name;
-        xml += "\" NumberOfTuples=\"1\" format=\"ascii\">" + format_number(time) + "</DataArray>\n";
-    }
-    xml += "    </FieldData>\n    <Piece NumberOfPoints=\"" + std::to_string(nv) +
-           "\" NumberOfPolys=\"" + std::to_string(nt) + "\">\n      <Points>\n";
-    xml += "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    xml += vtp_polydata_opening(time, nv, "Polys", nt);
     for (std::uint32_t v = 0; v < nv; ++v) {
         const Vec3 x = wall.rotation * mesh.vertex(v) + wall.origin;
         xml += format_number(x.x) + " " + format_number(x.y) + " " + format_number(x.z) + "\n";

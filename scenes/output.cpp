@@ -28,6 +28,22 @@ extern char** environ;
 
 namespace grist::output {
 
+std::string vtp_polydata_opening(double time, std::size_t points, const char* cell_kind, std::size_t cells) {
+    std::string xml =
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
+        "byte_order=\"LittleEndian\">\n";
+    xml += "  <PolyData>\n    <FieldData>\n";
+    for (const char* name : {"TIME", "TimeValue"}) {
+        xml += "      <DataArray type=\"Float64\" Name=\"";
+        xml += name;
+        xml += "\" NumberOfTuples=\"1\" format=\"ascii\">" + format_number(time) + "</DataArray>\n";
+    }
+    xml += "    </FieldData>\n    <Piece NumberOfPoints=\"" + std::to_string(points) + "\" NumberOf" + cell_kind +
+           "=\"" + std::to_string(cells) + "\">\n      <Points>\n";
+    xml += "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    return xml;
+}
+
 namespace fs = std::filesystem;
 
 namespace {

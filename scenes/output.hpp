@@ -26,6 +26,12 @@ namespace grist::output {
 // exactly through strtod. Locale-independent (always a '.' decimal point).
 std::string format_number(double value);
 
+// The opening of an ASCII VTK XML PolyData file shared by the geometry and
+// bond frames: the header, field data TIME and TimeValue (= time), the
+// Piece with `points` points and `cells` cells of `cell_kind` ("Polys" or
+// "Lines"), up to and including the opening of the Points' data array.
+std::string vtp_polydata_opening(double time, std::size_t points, const char* cell_kind, std::size_t cells);
+
 // Writes `contents` to `path` through `path + ".tmp"` and a rename. Throws
 // std::runtime_error naming the path when the file cannot be written or
 // renamed; the temporary file is removed on failure and the old target, if
