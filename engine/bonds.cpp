@@ -1,6 +1,5 @@
 // The bond store of bonds.hpp: formation by a cell search, resolution of
 // stable ids to indices, and the per-step bond law of force-laws.md 6.5.
-#include "cell_grid.hpp"
 #include "bonds.hpp"
 
 #include <algorithm>
@@ -9,6 +8,8 @@
 #include <limits>
 #include <numbers>
 #include <utility>
+
+#include "cell_grid.hpp"
 
 namespace grist {
 
