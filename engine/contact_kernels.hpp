@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "contact_laws.hpp"
@@ -310,51 +312,40 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
     return ratio;
 }
 
-using HertzMindlinLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>;
-using HertzMindlinCdtLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
-using HertzMindlinRvdLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Rvd>;
-using HertzMindlinEpsdLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Epsd>;
-using HertzMindlinCohesionLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None, true>;
-using HertzMindlinCdtCohesionLaw = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt, true>;
-using LinearSpringLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
-using LinearSpringCdtLaw = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
-using HystereticSpringLaw = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::None>;
-using HystereticSpringCdtLaw = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::Cdt>;
-using RockyHysteresisLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None>;
-using RockyHysteresisCdtLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::Cdt>;
-using RockySlidingLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::RockySliding>;
-using RockySlidingCdtLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::Cdt, false, TangentialLaw::RockySliding>;
-using RockyAdhesionLaw = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::Mindlin, true>;
-using RockySlidingAdhesionLaw =
-    ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::RockySliding, true>;
-using JkrLaw = ContactLaw<NormalLaw::Jkr, RollingLaw::None>;
-using JkrCdtLaw = ContactLaw<NormalLaw::Jkr, RollingLaw::Cdt>;
+// The kernel type of law k: its row of kLawSpecs (materials.hpp).
+template <int K>
+using LawOf = ContactLaw<kLawSpecs[K].normal, kLawSpecs[K].rolling, kLawSpecs[K].cohesive, kLawSpecs[K].tangential,
+                         kLawSpecs[K].adhesive>;
+
+template <LawId L>
+using LawType = LawOf<static_cast<int>(L)>;
+// Names for the laws the tests drive directly.
+using HertzMindlinLaw = LawType<LawId::HertzMindlin>;
+using HertzMindlinCdtLaw = LawType<LawId::HertzMindlinCdt>;
+using LinearSpringLaw = LawType<LawId::LinearSpring>;
+using HystereticSpringLaw = LawType<LawId::HystereticSpring>;
+using RockyHysteresisLaw = LawType<LawId::RockyHysteresis>;
+using RockySlidingLaw = LawType<LawId::RockySliding>;
+using RockyAdhesionLaw = LawType<LawId::RockyAdhesion>;
+using JkrLaw = LawType<LawId::Jkr>;
+
+template <class F, int... K>
+decltype(auto) with_law_index(int law, F&& f, std::integer_sequence<int, K...>) {
+    using Result = decltype(f.template operator()<LawOf<0>>());
+    if constexpr (std::is_void_v<Result>) {
+        (void)((law == K ? (f.template operator()<LawOf<K>>(), true) : false) || ...);
+    } else {
+        Result result{};
+        (void)((law == K ? (result = f.template operator()<LawOf<K>>(), true) : false) || ...);
+        return result;
+    }
+}
 
 // Runs f.template operator()<Law>() for the law's type: the one switch on
 // the law, taken once per batch or range.
 template <class F>
 decltype(auto) with_law(LawId law, F&& f) {
-    switch (law) {
-        case LawId::HertzMindlin: return f.template operator()<HertzMindlinLaw>();
-        case LawId::HertzMindlinCdt: return f.template operator()<HertzMindlinCdtLaw>();
-        case LawId::HertzMindlinRvd: return f.template operator()<HertzMindlinRvdLaw>();
-        case LawId::HertzMindlinEpsd: return f.template operator()<HertzMindlinEpsdLaw>();
-        case LawId::HertzMindlinCohesion: return f.template operator()<HertzMindlinCohesionLaw>();
-        case LawId::HertzMindlinCdtCohesion: return f.template operator()<HertzMindlinCdtCohesionLaw>();
-        case LawId::LinearSpring: return f.template operator()<LinearSpringLaw>();
-        case LawId::LinearSpringCdt: return f.template operator()<LinearSpringCdtLaw>();
-        case LawId::HystereticSpring: return f.template operator()<HystereticSpringLaw>();
-        case LawId::HystereticSpringCdt: return f.template operator()<HystereticSpringCdtLaw>();
-        case LawId::RockyHysteresis: return f.template operator()<RockyHysteresisLaw>();
-        case LawId::RockyHysteresisCdt: return f.template operator()<RockyHysteresisCdtLaw>();
-        case LawId::RockySliding: return f.template operator()<RockySlidingLaw>();
-        case LawId::RockySlidingCdt: return f.template operator()<RockySlidingCdtLaw>();
-        case LawId::RockyAdhesion: return f.template operator()<RockyAdhesionLaw>();
-        case LawId::RockySlidingAdhesion: return f.template operator()<RockySlidingAdhesionLaw>();
-        case LawId::Jkr: return f.template operator()<JkrLaw>();
-        case LawId::JkrCdt: break;
-    }
-    return f.template operator()<JkrCdtLaw>();
+    return with_law_index(static_cast<int>(law), std::forward<F>(f), std::make_integer_sequence<int, kLawCount>{});
 }
 
 inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C, std::uint32_t lo,

@@ -447,7 +447,9 @@ struct ContactLaw {
             // "omega_i + omega_j, tau_j = tau_i" (UNCONFIRMED, section 9 point 5).
             const Vec3 w = g.spin_i - p.rvd_sign * g.spin_j;
             const Vec3 w_roll = w - dot(w, n) * n;
-            const double f_roll = p.rolling_friction * (s.elastic_force > 0.0 ? s.elastic_force : 0.0);
+            double f_el = s.elastic_force;
+            if constexpr (N == NormalLaw::Jkr) f_el = s.repulsive_force;  // as CDT and the friction limit (6.7)
+            const double f_roll = p.rolling_friction * (f_el > 0.0 ? f_el : 0.0);
             const Vec3 m = (f_roll * g.r_eff) * unit_above(w_roll);
             r.torque_i -= m;
             r.torque_j += p.rvd_sign * m;
@@ -461,12 +463,23 @@ struct ContactLaw {
             // eta_r default 0.3 UNCONFIRMED (section 9 point 12).
             const Vec3 w = g.spin_i - g.spin_j;
             const Vec3 w_rt = w - dot(w, n) * n;
-            const double k_n = s.elastic_force / g.overlap;
+            double k_n = s.elastic_force / g.overlap;
             const double mr = p.rolling_friction * g.r_eff;
+            double m_max = mr * std::fabs(f_total);
+            if constexpr (has_range) {
+                // Laws acting at a gap (JKR, Rocky adhesion): the spring and its
+                // limit use the repulsive (JKR) or elastic part clipped at zero, as
+                // CDT does (section 7), so no rolling spring acts across a gap and
+                // the attraction does not weaken the limit.
+                double f_el = s.elastic_force;
+                if constexpr (N == NormalLaw::Jkr) f_el = s.repulsive_force;
+                f_el = f_el > 0.0 ? f_el : 0.0;
+                k_n = g.overlap > 0.0 ? f_el / g.overlap : 0.0;
+                m_max = mr * f_el;
+            }
             const double k_r = 2.25 * k_n * mr * mr;
             rotate_onto_plane(rolling_spring, n);
             rolling_spring += (k_r * dt) * w_rt;
-            const double m_max = mr * std::fabs(f_total);
             const double mk2 = norm2(rolling_spring);
             Vec3 m_d{};
             if (mk2 > m_max * m_max)

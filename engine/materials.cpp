@@ -10,31 +10,11 @@
 namespace grist {
 
 const char* law_name(LawId law) {
-    switch (law) {
-        case LawId::HertzMindlin: return "hertz_mindlin";
-        case LawId::HertzMindlinCdt: return "hertz_mindlin+cdt";
-        case LawId::HertzMindlinRvd: return "hertz_mindlin+rvd";
-        case LawId::HertzMindlinEpsd: return "hertz_mindlin+epsd";
-        case LawId::HertzMindlinCohesion: return "hertz_mindlin+cohesion";
-        case LawId::HertzMindlinCdtCohesion: return "hertz_mindlin+cdt+cohesion";
-        case LawId::LinearSpring: return "linear_spring";
-        case LawId::LinearSpringCdt: return "linear_spring+cdt";
-        case LawId::HystereticSpring: return "hysteretic_spring";
-        case LawId::HystereticSpringCdt: return "hysteretic_spring+cdt";
-        case LawId::RockyHysteresis: return "rocky_linear_hysteresis";
-        case LawId::RockyHysteresisCdt: return "rocky_linear_hysteresis+cdt";
-        case LawId::RockySliding: return "rocky_linear_hysteresis+rocky_tangential";
-        case LawId::RockySlidingCdt: return "rocky_linear_hysteresis+rocky_tangential+cdt";
-        case LawId::RockyAdhesion: return "rocky_linear_hysteresis+adhesion";
-        case LawId::RockySlidingAdhesion: return "rocky_linear_hysteresis+rocky_tangential+adhesion";
-        case LawId::Jkr: return "jkr";
-        case LawId::JkrCdt: return "jkr+cdt";
-    }
-    return "?";
+    const int k = static_cast<int>(law);
+    return k >= 0 && k < kLawCount ? kLawSpecs[k].name : "?";
 }
 
 LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw tangential, bool adhesion) {
-    const bool none = rolling == RollingLaw::None, cdt = rolling == RollingLaw::Cdt;
     auto refuse = [&](const char* what) -> LawId {
         throw std::invalid_argument(std::string("contact law not available: ") + what);
     };
@@ -42,51 +22,12 @@ LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw 
         return refuse("the rocky tangential model goes with rocky_linear_hysteresis only");
     if (adhesion && normal != NormalLaw::RockyHysteresis)
         return refuse("rocky adhesion goes with rocky_linear_hysteresis only");
-    switch (normal) {
-        case NormalLaw::HertzMindlin:
-            if (cohesion) {
-                if (none) return LawId::HertzMindlinCohesion;
-                if (cdt) return LawId::HertzMindlinCdtCohesion;
-                return refuse("linear cohesion goes with no rolling model or cdt");
-            }
-            switch (rolling) {
-                case RollingLaw::None: return LawId::HertzMindlin;
-                case RollingLaw::Cdt: return LawId::HertzMindlinCdt;
-                case RollingLaw::Rvd: return LawId::HertzMindlinRvd;
-                case RollingLaw::Epsd: return LawId::HertzMindlinEpsd;
-            }
-            break;
-        case NormalLaw::LinearSpring:
-            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
-            if (none) return LawId::LinearSpring;
-            if (cdt) return LawId::LinearSpringCdt;
-            return refuse("linear_spring goes with rolling model cdt only");
-        case NormalLaw::HystereticSpring:
-            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
-            if (none) return LawId::HystereticSpring;
-            if (cdt) return LawId::HystereticSpringCdt;
-            return refuse("hysteretic_spring goes with rolling model cdt only");
-        case NormalLaw::RockyHysteresis:
-            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
-            if (adhesion) {
-                if (!none) return refuse("rocky adhesion goes with no rolling model");
-                return tangential == TangentialLaw::RockySliding ? LawId::RockySlidingAdhesion : LawId::RockyAdhesion;
-            }
-            if (tangential == TangentialLaw::RockySliding) {
-                if (none) return LawId::RockySliding;
-                if (cdt) return LawId::RockySlidingCdt;
-                return refuse("rocky_linear_hysteresis goes with rolling model cdt only");
-            }
-            if (none) return LawId::RockyHysteresis;
-            if (cdt) return LawId::RockyHysteresisCdt;
-            return refuse("rocky_linear_hysteresis goes with rolling model cdt only");
-        case NormalLaw::Jkr:
-            if (cohesion) return refuse("linear cohesion goes with hertz_mindlin only");
-            if (none) return LawId::Jkr;
-            if (cdt) return LawId::JkrCdt;
-            return refuse("jkr goes with rolling model cdt only");
-    }
-    return refuse("unknown normal law");
+    if (cohesion && normal != NormalLaw::HertzMindlin) return refuse("linear cohesion goes with hertz_mindlin only");
+    for (const LawSpec& s : kLawSpecs)
+        if (s.normal == normal && s.rolling == rolling && s.cohesive == cohesion && s.tangential == tangential &&
+            s.adhesive == adhesion)
+            return s.id;
+    return refuse("no such combination of normal law, rolling model and variants");
 }
 
 // force-laws.md 6.9, "Default yield strength". UNCONFIRMED (section 9 point 1).

@@ -40,38 +40,137 @@ enum class RollingLaw : std::uint8_t {
     Epsd,  // elastic-plastic spring-dashpot, 6.2.4
 };
 
-// The laws instantiated by the engine: one kernel per entry, no full cross
-// product. Keep in sync with with_law() in contact_kernels.hpp. The order
-// groups the laws that share a per-contact array (linear constants, normal
-// state, rolling state) into one contiguous run of batches, so each array
-// covers exactly that run (see the *_base offsets in contacts.hpp).
+// The laws instantiated by the engine: one kernel per entry of kLawSpecs,
+// the full cross product of the normal laws (with their variants) and the
+// rolling models. The order groups the laws that share a per-contact array
+// into one contiguous run of batches, so each array covers exactly that run
+// (see the *_base offsets in contacts.hpp):
+//   linear constants [LinearSpring, LinearSpringEpsd]
+//   rolling state    [LinearSpringEpsd, RockySlidingAdhesionEpsd]   (EPSD)
+//   normal state     [HystereticSpringEpsd, last]                   (hysteretic laws)
+// The runs overlap where a law keeps two arrays; the static_asserts below
+// check the grouping against the specs.
 enum class LawId : std::uint8_t {
     HertzMindlin,
     HertzMindlinCdt,
     HertzMindlinRvd,
-    HertzMindlinEpsd,          // rolling state: [HertzMindlinEpsd]
     HertzMindlinCohesion,      // + linear cohesion (6.8)
     HertzMindlinCdtCohesion,
-    LinearSpring,              // linear constants: [LinearSpring, LinearSpringCdt]
-    LinearSpringCdt,
-    HystereticSpring,          // normal state: [HystereticSpring, RockyHysteresisCdt]
-    HystereticSpringCdt,
-    RockyHysteresis,
-    RockyHysteresisCdt,
-    RockySliding,              // Rocky hysteresis + Rocky tangential (6.14)
-    RockySlidingCdt,
-    RockyAdhesion,             // Rocky hysteresis + Rocky adhesion (6.13), interaction range delta_adh
-    RockySlidingAdhesion,      // ... + Rocky tangential; last of the normal-state run
+    HertzMindlinRvdCohesion,
     Jkr,                       // Hertz-Mindlin + JKR (6.7), interaction range -delta_c
     JkrCdt,
+    JkrRvd,
+    LinearSpring,              // first of the linear-constants run
+    LinearSpringCdt,
+    LinearSpringRvd,
+    LinearSpringEpsd,          // last linear, first rolling-state law
+    HertzMindlinEpsd,
+    HertzMindlinEpsdCohesion,
+    JkrEpsd,
+    HystereticSpringEpsd,      // first of the normal-state run
+    RockyHysteresisEpsd,
+    RockySlidingEpsd,
+    RockyAdhesionEpsd,
+    RockySlidingAdhesionEpsd,  // last rolling-state law
+    HystereticSpring,
+    HystereticSpringCdt,
+    HystereticSpringRvd,
+    RockyHysteresis,
+    RockyHysteresisCdt,
+    RockyHysteresisRvd,
+    RockySliding,              // Rocky hysteresis + Rocky tangential (6.14)
+    RockySlidingCdt,
+    RockySlidingRvd,
+    RockyAdhesion,             // Rocky hysteresis + Rocky adhesion (6.13), interaction range delta_adh
+    RockyAdhesionCdt,
+    RockyAdhesionRvd,
+    RockySlidingAdhesion,      // ... + Rocky tangential
+    RockySlidingAdhesionCdt,
+    RockySlidingAdhesionRvd,   // last of the normal-state run
 };
-inline constexpr int kLawCount = 18;
+inline constexpr int kLawCount = 36;
+
+// What each LawId combines; row k describes LawId k.
+struct LawSpec {
+    LawId id;
+    NormalLaw normal;
+    RollingLaw rolling;
+    bool cohesive = false;  // linear cohesion (6.8)
+    TangentialLaw tangential = TangentialLaw::Mindlin;
+    bool adhesive = false;  // Rocky adhesion (6.13)
+    const char* name = "";
+};
+namespace law_spec_detail {
+using N = NormalLaw;
+using R = RollingLaw;
+using T = TangentialLaw;
+}  // namespace law_spec_detail
+inline constexpr LawSpec kLawSpecs[kLawCount] = {
+    {LawId::HertzMindlin, law_spec_detail::N::HertzMindlin, law_spec_detail::R::None, false, law_spec_detail::T::Mindlin, false, "hertz_mindlin"},
+    {LawId::HertzMindlinCdt, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Cdt, false, law_spec_detail::T::Mindlin, false, "hertz_mindlin+cdt"},
+    {LawId::HertzMindlinRvd, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Rvd, false, law_spec_detail::T::Mindlin, false, "hertz_mindlin+rvd"},
+    {LawId::HertzMindlinCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::None, true, law_spec_detail::T::Mindlin, false, "hertz_mindlin+cohesion"},
+    {LawId::HertzMindlinCdtCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Cdt, true, law_spec_detail::T::Mindlin, false, "hertz_mindlin+cdt+cohesion"},
+    {LawId::HertzMindlinRvdCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Rvd, true, law_spec_detail::T::Mindlin, false, "hertz_mindlin+rvd+cohesion"},
+    {LawId::Jkr, law_spec_detail::N::Jkr, law_spec_detail::R::None, false, law_spec_detail::T::Mindlin, false, "jkr"},
+    {LawId::JkrCdt, law_spec_detail::N::Jkr, law_spec_detail::R::Cdt, false, law_spec_detail::T::Mindlin, false, "jkr+cdt"},
+    {LawId::JkrRvd, law_spec_detail::N::Jkr, law_spec_detail::R::Rvd, false, law_spec_detail::T::Mindlin, false, "jkr+rvd"},
+    {LawId::LinearSpring, law_spec_detail::N::LinearSpring, law_spec_detail::R::None, false, law_spec_detail::T::Mindlin, false, "linear_spring"},
+    {LawId::LinearSpringCdt, law_spec_detail::N::LinearSpring, law_spec_detail::R::Cdt, false, law_spec_detail::T::Mindlin, false, "linear_spring+cdt"},
+    {LawId::LinearSpringRvd, law_spec_detail::N::LinearSpring, law_spec_detail::R::Rvd, false, law_spec_detail::T::Mindlin, false, "linear_spring+rvd"},
+    {LawId::LinearSpringEpsd, law_spec_detail::N::LinearSpring, law_spec_detail::R::Epsd, false, law_spec_detail::T::Mindlin, false, "linear_spring+epsd"},
+    {LawId::HertzMindlinEpsd, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Epsd, false, law_spec_detail::T::Mindlin, false, "hertz_mindlin+epsd"},
+    {LawId::HertzMindlinEpsdCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Epsd, true, law_spec_detail::T::Mindlin, false, "hertz_mindlin+epsd+cohesion"},
+    {LawId::JkrEpsd, law_spec_detail::N::Jkr, law_spec_detail::R::Epsd, false, law_spec_detail::T::Mindlin, false, "jkr+epsd"},
+    {LawId::HystereticSpringEpsd, law_spec_detail::N::HystereticSpring, law_spec_detail::R::Epsd, false, law_spec_detail::T::Mindlin, false, "hysteretic_spring+epsd"},
+    {LawId::RockyHysteresisEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd, false, law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis+epsd"},
+    {LawId::RockySlidingEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd, false, law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential+epsd"},
+    {LawId::RockyAdhesionEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd, false, law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+epsd+adhesion"},
+    {LawId::RockySlidingAdhesionEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd, false, law_spec_detail::T::RockySliding, true, "rocky_linear_hysteresis+rocky_tangential+epsd+adhesion"},
+    {LawId::HystereticSpring, law_spec_detail::N::HystereticSpring, law_spec_detail::R::None, false, law_spec_detail::T::Mindlin, false, "hysteretic_spring"},
+    {LawId::HystereticSpringCdt, law_spec_detail::N::HystereticSpring, law_spec_detail::R::Cdt, false, law_spec_detail::T::Mindlin, false, "hysteretic_spring+cdt"},
+    {LawId::HystereticSpringRvd, law_spec_detail::N::HystereticSpring, law_spec_detail::R::Rvd, false, law_spec_detail::T::Mindlin, false, "hysteretic_spring+rvd"},
+    {LawId::RockyHysteresis, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None, false, law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis"},
+    {LawId::RockyHysteresisCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt, false, law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis+cdt"},
+    {LawId::RockyHysteresisRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd, false, law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis+rvd"},
+    {LawId::RockySliding, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None, false, law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential"},
+    {LawId::RockySlidingCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt, false, law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential+cdt"},
+    {LawId::RockySlidingRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd, false, law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential+rvd"},
+    {LawId::RockyAdhesion, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None, false, law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+adhesion"},
+    {LawId::RockyAdhesionCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt, false, law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+cdt+adhesion"},
+    {LawId::RockyAdhesionRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd, false, law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+rvd+adhesion"},
+    {LawId::RockySlidingAdhesion, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None, false, law_spec_detail::T::RockySliding, true, "rocky_linear_hysteresis+rocky_tangential+adhesion"},
+    {LawId::RockySlidingAdhesionCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt, false, law_spec_detail::T::RockySliding, true, "rocky_linear_hysteresis+rocky_tangential+cdt+adhesion"},
+    {LawId::RockySlidingAdhesionRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd, false, law_spec_detail::T::RockySliding, true, "rocky_linear_hysteresis+rocky_tangential+rvd+adhesion"},
+};
+inline constexpr const LawSpec& law_spec(LawId law) { return kLawSpecs[static_cast<int>(law)]; }
+
 inline constexpr LawId kFirstLinearLaw = LawId::LinearSpring;
-inline constexpr LawId kLastLinearLaw = LawId::LinearSpringCdt;
-inline constexpr LawId kFirstNormalStateLaw = LawId::HystereticSpring;
-inline constexpr LawId kLastNormalStateLaw = LawId::RockySlidingAdhesion;
-inline constexpr LawId kFirstRollingStateLaw = LawId::HertzMindlinEpsd;
-inline constexpr LawId kLastRollingStateLaw = LawId::HertzMindlinEpsd;
+inline constexpr LawId kLastLinearLaw = LawId::LinearSpringEpsd;
+inline constexpr LawId kFirstNormalStateLaw = LawId::HystereticSpringEpsd;
+inline constexpr LawId kLastNormalStateLaw = LawId::RockySlidingAdhesionRvd;
+inline constexpr LawId kFirstRollingStateLaw = LawId::LinearSpringEpsd;
+inline constexpr LawId kLastRollingStateLaw = LawId::RockySlidingAdhesionEpsd;
+
+// The table and the runs agree: row k is LawId k, every law that keeps an
+// array lies in its run and no other law does.
+inline constexpr bool law_specs_consistent() {
+    auto in = [](int k, LawId lo, LawId hi) { return k >= static_cast<int>(lo) && k <= static_cast<int>(hi); };
+    for (int k = 0; k < kLawCount; ++k) {
+        const LawSpec& s = kLawSpecs[k];
+        if (static_cast<int>(s.id) != k) return false;
+        if ((s.normal == NormalLaw::LinearSpring) != in(k, kFirstLinearLaw, kLastLinearLaw)) return false;
+        const bool normal_state = s.normal == NormalLaw::HystereticSpring || s.normal == NormalLaw::RockyHysteresis;
+        if (normal_state != in(k, kFirstNormalStateLaw, kLastNormalStateLaw)) return false;
+        if ((s.rolling == RollingLaw::Epsd) != in(k, kFirstRollingStateLaw, kLastRollingStateLaw)) return false;
+        if (s.adhesive && s.normal != NormalLaw::RockyHysteresis) return false;
+        if (s.tangential == TangentialLaw::RockySliding && s.normal != NormalLaw::RockyHysteresis) return false;
+        if (s.cohesive && s.normal != NormalLaw::HertzMindlin) return false;
+    }
+    return true;
+}
+static_assert(law_specs_consistent(), "kLawSpecs, LawId and the per-contact array runs disagree");
+
 const char* law_name(LawId law);
 // The instantiated law for a combination; throws std::invalid_argument for
 // one that is not in LawId (e.g. linear spring with RVD rolling).

@@ -39,29 +39,23 @@ double sphere_mass(double r, double density) {
 
 // r_j = 0 for a wall.
 double contact_time_of(const PairParams& p, double r_i, double r_j, double r_eff, double m_eff, double v) {
-    switch (p.law) {
-        case LawId::LinearSpring:
-        case LawId::LinearSpringCdt: {
+    switch (law_spec(p.law).normal) {
+        case NormalLaw::LinearSpring: {
             const LinearCoefficients lin = linear_coefficients(p, r_eff, m_eff);
             return linear_contact_time(m_eff, lin.stiffness, p.restitution);
         }
-        case LawId::HystereticSpring:
-        case LawId::HystereticSpringCdt: {
+        case NormalLaw::HystereticSpring: {
             // Force-active time of force-laws.md 6.9: (pi/2)(sqrt(m*/K1) + sqrt(m*/K2)).
             const double k1 = p.hyst_k1_per_radius * r_eff;
             return hysteretic_contact_time(m_eff, k1, p.hyst_k2_ratio * k1);
         }
-        case LawId::RockyHysteresis:
-        case LawId::RockyHysteresisCdt:
-        case LawId::RockySliding:
-        case LawId::RockySlidingCdt:
-        case LawId::RockyAdhesion:
-        case LawId::RockySlidingAdhesion: {
+        case NormalLaw::RockyHysteresis: {
             // t_cycle of force-laws.md 4 / 6.12 (UNCONFIRMED expression, section 9 point 3).
             const double k_nl = rocky_loading_stiffness(p, r_i, r_j);
             return hysteretic_contact_time(m_eff, k_nl, p.rocky_unload_ratio * k_nl);
         }
-        default: break;
+        case NormalLaw::HertzMindlin:
+        case NormalLaw::Jkr: break;
     }
     return hertz_contact_time(m_eff, r_eff, p.e_star, v);
 }

@@ -830,7 +830,6 @@ void Loader::read_interactions(const Val& v, Scene& s) {
                 d.rolling_model = *rolling == "rvd" ? RollingKind::Rvd
                                   : *rolling == "epsd" ? RollingKind::Epsd
                                                        : RollingKind::Cdt;
-                if (*rolling != "cdt") only_for(*n, "rolling_model " + *rolling, {"hertz_mindlin"});
             }
             if (!m.has("rolling_friction"))
                 error_key(*n, "rolling_model needs rolling_friction > 0 (without it no rolling model is used)");
@@ -871,9 +870,6 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         if (auto n = m.get("cohesion_energy_density")) {
             if (auto x = non_negative(*n, "J/m^3")) d.cohesion_energy_density = *x;
             only_for(*n, "cohesion_energy_density", {"hertz_mindlin"});
-            if (d.cohesion_energy_density > 0.0 && rolling && *rolling != "cdt")
-                error_key(*n, "cohesion_energy_density goes with rolling_model cdt only (this interaction uses " +
-                                  *rolling + ")");
         }
         // Rocky elastic-frictional tangential law (force-laws.md 6.14).
         if (auto n = m.get("tangential_model")) {
@@ -903,8 +899,6 @@ void Loader::read_interactions(const Val& v, Scene& s) {
                     error_key(*n, "adhesion constant needs adhesion_force_fraction (f_a, 1 = the particle's weight)");
                 if (d.adhesion == AdhesionKind::Linear && !m.has("adhesion_stiffness_ratio"))
                     error_key(*n, "adhesion linear needs adhesion_stiffness_ratio (k_a in [0, 1])");
-                if (d.rolling_friction > 0.0)
-                    error_key(*n, "adhesion goes with no rolling model (this interaction has rolling_friction > 0)");
             }
         }
         auto adhesion_key = [&](const Val& n, const std::string& key, AdhesionKind kind) {

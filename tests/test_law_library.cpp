@@ -359,14 +359,25 @@ struct RollResult {
     double stop_distance = 0.0;
     double final_speed = 0.0;
     double final_spin = 0.0;
+    double final_rolling_speed = 0.0;  // |v_x|, the rolling direction
 };
 
 // A sphere R = 5 mm resting on the plane z = 0 at its static Hertz overlap,
 // rolling without slip at v0 along x (force-laws.md 8.11); gravity tilted by
 // `slope` about y so it pulls along +x.
-RollResult run_roll(RollingLaw model, double mu_r, double v0, double slope, double duration) {
+RollResult run_roll(RollingLaw model, double mu_r, double v0, double slope, double duration,
+                    NormalLaw normal = NormalLaw::HertzMindlin, TangentialLaw tangential = TangentialLaw::Mindlin,
+                    double adhesion_fraction = 0.0) {
     constexpr double R = 5e-3, g = 9.81;
     InteractionDef def;
+    def.normal = normal;
+    def.tangential = tangential;
+    if (adhesion_fraction > 0.0) {  // Rocky constant adhesion (6.13): F_a = f_a g m
+        def.adhesion = RockyAdhesion::Constant;
+        def.adhesion_force_fraction = adhesion_fraction;
+        def.adhesion_distance = 1e-5;
+        def.adhesion_gravity = g;
+    }
     def.restitution = 0.5;
     def.friction = 0.8;
     def.rolling_friction = mu_r;
@@ -378,8 +389,14 @@ RollResult run_roll(RollingLaw model, double mu_r, double v0, double slope, doub
     s.walls.back().material = 1;
     const double m = testing::sphere_mass(R, kBeads.density);
     const double e_star = s.table.get(0, 1).e_star;
-    const double delta =
-        std::pow(3.0 * m * g * std::cos(slope) / (4.0 * e_star * std::sqrt(R)), 2.0 / 3.0);
+    double delta = std::pow(3.0 * m * g * std::cos(slope) / (4.0 * e_star * std::sqrt(R)), 2.0 / 3.0);
+    if (normal == NormalLaw::RockyHysteresis) {
+        // Rocky's first loading line F = K_nl s (6.12) carries m g (1 + f_a) at
+        // s = m g (1 + f_a) / K_nl: start there, since the undamped law would
+        // otherwise keep the start's mismatch as a normal vibration.
+        const double k_nl = rocky_loading_stiffness(s.table.get(0, 1), R, 0.0);
+        delta = m * g * std::cos(slope) * (1.0 + adhesion_fraction) / k_nl;
+    }
     s.add_sphere(Vec3{0, 0, R - delta}, Vec3{v0, 0, 0}, Vec3{0, v0 / R, 0}, R, 0);
     s.initialize();
     RollResult out;
@@ -399,6 +416,7 @@ RollResult run_roll(RollingLaw model, double mu_r, double v0, double slope, doub
     }
     out.deceleration = (v1 - v2) / (static_cast<double>(k2 - k1) * dt);
     out.final_speed = norm(s.particles.velocity[0]);
+    out.final_rolling_speed = std::fabs(s.particles.velocity[0].x);
     out.final_spin = norm(s.particles.angular_velocity[0]);
     return out;
 }
@@ -426,6 +444,60 @@ TEST(RollingFriction, FlatWallDeceleration_8_11) {
             EXPECT_LT(r.final_spin * 5e-3, 1e-4);
         }
     }
+}
+
+// Every normal law with every rolling model (the full cross product of
+// kLawSpecs): a sphere rolling on a flat wall decelerates at (5/7) mu_r g =
+// 0.7007143 m/s^2 (force-laws.md 8.11, 1 %), since each law's elastic force
+// carries the weight m g at rest. The hysteretic laws start from the Hertz
+// overlap and settle within the first 0.02 s, before the measured window.
+// JKR with gamma = 0 is Hertz (6.7). Each combination is also checked to be
+// the LawId its spec names.
+TEST(RollingFriction, EveryNormalLawWithEveryRollingModel_8_11) {
+    struct Case {
+        NormalLaw normal;
+        TangentialLaw tangential;
+        const char* name;
+    };
+    const Case cases[] = {{NormalLaw::LinearSpring, TangentialLaw::Mindlin, "linear_spring"},
+                          {NormalLaw::HystereticSpring, TangentialLaw::Mindlin, "hysteretic_spring"},
+                          {NormalLaw::RockyHysteresis, TangentialLaw::Mindlin, "rocky_linear_hysteresis"},
+                          {NormalLaw::RockyHysteresis, TangentialLaw::RockySliding, "rocky_linear_hysteresis+rocky"},
+                          {NormalLaw::Jkr, TangentialLaw::Mindlin, "jkr (gamma 0)"}};
+    for (const Case& c : cases)
+        for (RollingLaw model : {RollingLaw::Cdt, RollingLaw::Rvd, RollingLaw::Epsd}) {
+            const LawId id = law_id(c.normal, model, false, c.tangential);
+            EXPECT_EQ(law_spec(id).normal, c.normal);
+            EXPECT_EQ(law_spec(id).rolling, model);
+            // EPSD runs past the stop (0.1427 s): it must come to rest in the rolling
+            // direction (8.11), which tells its elastic-plastic spring from the
+            // constant torques. (The undamped hysteretic laws, b_n = 0, keep a
+            // small normal vibration on their unloading line, so |v_x| is checked.)
+            const bool epsd = model == RollingLaw::Epsd;
+            const RollResult r = run_roll(model, 0.1, 0.1, 0.0, epsd ? 0.3 : 0.12, c.normal, c.tangential);
+            std::printf("%s + %s: a %.7f final |v_x| %.2e\n", c.name, law_name(id), r.deceleration,
+                        r.final_rolling_speed);
+            EXPECT_NEAR(r.deceleration, 0.7007143, 0.01 * 0.7007143) << c.name << " " << law_name(id);
+            if (epsd) {
+                EXPECT_LT(r.final_rolling_speed, 1e-4) << c.name;
+            }
+        }
+}
+
+// Rocky constant adhesion (6.13) with each rolling model: the elastic force
+// carries the weight plus the adhesion, m g (1 + f_a), and every rolling
+// model uses that elastic part (section 7), so the deceleration is
+// (5/7) mu_r g (1 + f_a) = 1.0510714 m/s^2 for f_a = 0.5 (1 %).
+TEST(RollingFriction, RockyAdhesionWithEveryRollingModel_6_13_8_11) {
+    for (TangentialLaw t : {TangentialLaw::Mindlin, TangentialLaw::RockySliding})
+        for (RollingLaw model : {RollingLaw::Cdt, RollingLaw::Rvd, RollingLaw::Epsd}) {
+            const LawId id = law_id(NormalLaw::RockyHysteresis, model, false, t, true);
+            EXPECT_TRUE(law_spec(id).adhesive);
+            // v0 = 0.2 m/s: still rolling at the end of the window (t = 0.1 s).
+            const RollResult r = run_roll(model, 0.1, 0.2, 0.0, 0.12, NormalLaw::RockyHysteresis, t, 0.5);
+            std::printf("%s: a %.7f\n", law_name(id), r.deceleration);
+            EXPECT_NEAR(r.deceleration, 1.0510714, 0.01 * 1.0510714) << law_name(id);
+        }
 }
 
 TEST(RollingFriction, EpsdOnASlope_8_11) {

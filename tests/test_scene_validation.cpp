@@ -824,11 +824,6 @@ const BadCase kBadCases[] = {
     {"RollingModelUnknown", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    rolling_model: rdv",
      "interactions[0].rolling_model", "rolling_model 'rdv' is not one of cdt, rvd, epsd; did you mean 'rvd'?",
      "    rolling_model: rdv"},
-    {"RollingModelRvdWithLinearSpring", "    characteristic_velocity: 2.0",
-     "    characteristic_velocity: 2.0\n    rolling_friction: 0.1\n    rolling_model: rvd",
-     "interactions[1].rolling_model",
-     "rolling_model rvd only applies to law hertz_mindlin (this interaction uses linear_spring)",
-     "    rolling_model: rvd"},
     {"RollingModelWithoutRollingFriction", "    characteristic_velocity: 2.0",
      "    characteristic_velocity: 2.0\n    rolling_model: cdt", "interactions[1].rolling_model",
      "rolling_model needs rolling_friction > 0", "    rolling_model: cdt"},
@@ -844,10 +839,6 @@ const BadCase kBadCases[] = {
     {"CohesionWithLinearSpring", "    characteristic_velocity: 2.0",
      "    characteristic_velocity: 2.0\n    cohesion_energy_density: 1.0e4", "interactions[1].cohesion_energy_density",
      "cohesion_energy_density only applies to law hertz_mindlin (this interaction uses linear_spring)",
-     "    cohesion_energy_density: 1.0e4"},
-    {"CohesionWithRvd", "    rolling_friction: 0.01",
-     "    rolling_friction: 0.01\n    rolling_model: rvd\n    cohesion_energy_density: 1.0e4",
-     "interactions[0].cohesion_energy_density", "cohesion_energy_density goes with rolling_model cdt only",
      "    cohesion_energy_density: 1.0e4"},
     // part 2: Rocky tangential (6.14), Rocky adhesion (6.13), JKR (6.7)
     {"TangentialModelRockyWithHertz", "    rolling_friction: 0.01", "    rolling_friction: 0.01\n    tangential_model: rocky",
@@ -892,9 +883,6 @@ const BadCase kBadCases[] = {
      "    surface_energy: 0.05"},
     {"SurfaceEnergyNegative", "law: hertz_mindlin", "law: jkr\n    surface_energy: -1", "interactions[0].surface_energy",
      "surface_energy -1 must be >= 0 (J/m^2)", "    surface_energy: -1"},
-    {"JkrWithRvd", "law: hertz_mindlin", "law: jkr\n    surface_energy: 0.05\n    rolling_model: rvd",
-     "interactions[0].rolling_model", "rolling_model rvd only applies to law hertz_mindlin (this interaction uses jkr)",
-     "    rolling_model: rvd"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, SceneBadValue, ::testing::ValuesIn(kBadCases),
