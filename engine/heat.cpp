@@ -75,12 +75,13 @@ struct PassContext {
 // phases of layers, each layer by one thread in list order, so each
 // particle adds its terms in the order (law, phase, layer, list position)
 // on any thread count.
-template <class Law, HeatModel M>
+// The radius rule is a template argument: chosen once per batch, never per
+// contact.
+template <class Law, HeatModel M, HeatContactRadius Rule>
 void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parallel) {
     const ParticleStore& P = c.P;
     const double* T = P.temperature.data();
     const double* k = c.heat.conductivity.data();
-    const HeatContactRadius rule = c.heat.radius_rule;
     const int layers = static_cast<int>(C.layers);
     const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(law) * C.layers;
     const std::uint32_t* count = C.layer_touching.data() + static_cast<std::size_t>(law) * C.layers;
@@ -102,12 +103,12 @@ void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parall
                 NormalState state{};
                 if constexpr (Law::has_normal_state)
                     state = C.normal_state[e - C.normal_state_base];
-                const double a =
-                    rule == HeatContactRadius::Harmonic
-                        ? contact_radius_at_r_eff<Law>(pp, g, lin, state)
-                        : heat_contact_radius(elastic_normal_force<Law>(pp, g, lin, state),
-                                              heat_pair_radius(rule, g.radius_i, g.radius_j),
-                                              pp.e_star);
+                double a;
+                if constexpr (Rule == HeatContactRadius::Harmonic)
+                    a = contact_radius_at_r_eff<Law>(pp, g, lin, state);
+                else
+                    a = heat_contact_radius(elastic_normal_force<Law>(pp, g, lin, state),
+                                            heat_pair_radius(Rule, g.radius_i, g.radius_j), pp.e_star);
                 const double h = conductance_for_radius<M>(k[P.material[i]], k[P.material[j]], a);
                 const double q = h * (T[j] - T[i]);  // Q_12 = h_c (T_2 - T_1), into i (6.6.1)
                 c.flow[i] += q;
@@ -194,8 +195,12 @@ void all_contacts(const PassContext& c, const System& s, bool parallel,
     const PairContacts& C = s.pairs();
     for (int l = 0; l < kLawCount; ++l)
         if (C.law_begin[l] < C.law_begin[l + 1])
-            with_law(static_cast<LawId>(l),
-                     [&]<class Law>() { pair_pass<Law, M>(c, C, l, parallel); });
+            with_law(static_cast<LawId>(l), [&]<class Law>() {
+                if (c.heat.radius_rule == HeatContactRadius::Harmonic)
+                    pair_pass<Law, M, HeatContactRadius::Harmonic>(c, C, l, parallel);
+                else
+                    pair_pass<Law, M, HeatContactRadius::GeometricMean>(c, C, l, parallel);
+            });
     const WallContacts& W = s.wall_contacts();
     wall_heat.resize(W.size());
     wall_conductance.resize(W.size());
