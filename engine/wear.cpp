@@ -25,8 +25,11 @@ void add_contact_wear(MeshWear& wear, std::uint32_t triangle, const Vec3& force,
         dot(contact_velocity, normal);  // > 0 while the overlap grows (loading)
     const Vec3 vt = contact_velocity - delta_dot * normal;
     const double fn_abs = std::fabs(fn);
-    if (wear.settings.normal_energy == NormalEnergyRule::AllSteps || delta_dot > 0.0)
-        wear.normal_energy[triangle] += std::fabs(fn * delta_dot) * dt;
+    // Loading only (UNCONFIRMED, section 9 point 6) or every step, without a
+    // branch on the wall's setting: the step counts with weight 1 or 0.
+    const double all_steps = wear.settings.normal_energy == NormalEnergyRule::AllSteps ? 1.0 : 0.0;
+    const double counts = std::max(all_steps, delta_dot > 0.0 ? 1.0 : 0.0);
+    wear.normal_energy[triangle] += counts * std::fabs(fn * delta_dot) * dt;
     wear.tangential_energy[triangle] += std::fabs(dot(ft, vt)) * dt;
     wear.cumulative_normal_force[triangle] += fn_abs;
     wear.cumulative_tangential_force[triangle] += norm(ft);
