@@ -205,7 +205,28 @@ void BondStore::resolve(const ParticleStore& P) {
     build_rows(P.size());
 }
 
-void BondStore::apply(ParticleStore& P, double dt, bool parallel) {
+double BondStore::stored_energy(std::size_t k) const {
+    const BondParams& bp = params_[pair[k]];
+    const double area = bond_area(radius[k]);
+    const double polar = bond_polar_moment(radius[k]);
+    const double k_n = bp.normal_stiffness * area, k_t = bp.shear_stiffness * area;
+    const double k_twist = bp.shear_stiffness * polar, k_bend = bp.normal_stiffness * 0.5 * polar;
+    auto half_over = [](double f2, double stiffness) {
+        return stiffness > 0.0 ? 0.5 * f2 / stiffness : 0.0;
+    };
+    return half_over(normal_force[k] * normal_force[k], k_n) +
+           half_over(norm2(shear_force[k]), k_t) +
+           half_over(twist_moment[k] * twist_moment[k], k_twist) +
+           half_over(norm2(bending_moment[k]), k_bend);
+}
+
+double BondStore::stored_energy() const {
+    double e = 0.0;
+    for (std::size_t k = 0; k < size(); ++k) e += stored_energy(k);
+    return e;
+}
+
+void BondStore::apply(ParticleStore& P, double dt, bool parallel, double* broken_energy) {
     const std::size_t nb = size();
     if (nb == 0) return;
     force_j_.resize(nb);
@@ -283,6 +304,9 @@ void BondStore::apply(ParticleStore& P, double dt, bool parallel) {
         }
     }
     if (breaks) {
+        if (broken_energy)
+            for (std::size_t k = 0; k < nb; ++k)
+                if (broke_[k]) *broken_energy += stored_energy(k);
         // 6.5: a broken bond is removed permanently.
         erase_flagged(broke_);
         broken_ += breaks;

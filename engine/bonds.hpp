@@ -73,7 +73,16 @@ class BondStore {
     // particles and remove the broken bonds. Per-bond results are computed in
     // parallel into per-bond arrays, then each particle adds its bonds' terms
     // in bond order: the same bits on any thread count.
-    void apply(ParticleStore& P, double dt, bool parallel);
+    // With `broken_energy` (energy audit) it also adds the stored energy of
+    // each bond that breaks, in bond order.
+    void apply(ParticleStore& P, double dt, bool parallel, double* broken_energy = nullptr);
+
+    // Energy audit: the elastic energy bond k holds (force-laws.md 6.5, each
+    // incremental spring with constant stiffness holds force^2 / (2 k)):
+    // f_n^2/(2 S_n A) + |F_t|^2/(2 S_t A) + m_n^2/(2 S_t J) + |M_t|^2/(2 S_n J/2);
+    // and the sum over all bonds in bond order.
+    double stored_energy(std::size_t k) const;
+    double stored_energy() const;
 
     // Per bond, sorted by (id_i, id_j), id_i < id_j. Forces and moments act
     // on j; i receives the opposite (force-laws.md 6.5).

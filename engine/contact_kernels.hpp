@@ -71,9 +71,12 @@ inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
     return 1.4 * a * b / (a + b);
 }
 
-template <class Law>
-RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi,
-                  Vec3* force, Vec3* torque) {
+// Audit = true (energy audit on, energy_audit.hpp) also writes each
+// contact's energy terms to the list's `audit` array (sized by the caller);
+// the forces are the same bits.
+template <class Law, bool Audit = false>
+RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
+                       std::uint32_t hi, Vec3* force, Vec3* torque) {
     const ParticleStore& P = ctx.particles;
     const Vec3* x = P.position.data();
     const Vec3* v = P.velocity.data();
@@ -101,6 +104,7 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         const double keep = touch ? 1.0 : 0.0;
         C.xi[k] *= keep;  // a contact that ended forgets its spring
         reset_state_unless<Law>(C, k - C.normal_state_base, k - C.rolling_base, keep);
+        if constexpr (Audit) C.audit[k] = ContactAudit{};
     }
     for (std::uint32_t m = lo; m < count; ++m) {
         const std::uint32_t k = touching[m];
@@ -133,7 +137,10 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         Vec3 local_rolling;
         const StateRefs st =
             state_refs<Law>(C, k - C.normal_state_base, k - C.rolling_base, local_state, local_rolling);
-        const ContactResult r = Law::apply(pp, g, dt, lin, C.xi[k], *st.normal, *st.rolling);
+        [[maybe_unused]] ContactAudit* audit = nullptr;
+        if constexpr (Audit) audit = &C.audit[k];
+        const ContactResult r =
+            Law::template apply<Audit>(pp, g, dt, lin, C.xi[k], *st.normal, *st.rolling, audit);
         force[i] += r.force_i;
         force[j] -= r.force_i;
         torque[i] += r.torque_i;
@@ -173,10 +180,25 @@ inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32
     return g;
 }
 
+// Energy audit: the work of a wall on a particle over the step, F . v_wall dt
+// at the contact point (the wall's velocity field with its conveyor velocity,
+// wall_contact_geometry) plus the rolling part of the torque times the
+// wall's rotation, (torque - lever n x F) . omega_wall dt.
+inline double wall_work(const Wall& wall, const Vec3& x, const ContactGeometry& g,
+                        const ContactResult& res, double dt) {
+    const Vec3 point = x + g.lever_i * g.normal;
+    const Vec3 rolling_torque = res.torque_i - g.lever_i * cross(g.normal, res.force_i);
+    return dt * (dot(res.force_i, wall.contact_velocity_at(point, g.normal)) +
+                 dot(rolling_torque, wall.angular_velocity_now));
+}
+
 // Particle-wall batch [begin, end). The wall is rigid (R* = R_i, m* = m_i)
 // and moves with its prescribed velocity field.
-template <class Law>
-double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin, std::uint32_t end) {
+// Audit: as pair_range, plus the wall's work on the particle,
+// F . v_wall(contact point) dt + rolling torque . omega_wall dt.
+template <class Law, bool Audit = false>
+double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
+                  std::uint32_t end) {
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
@@ -198,6 +220,7 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
             W.xi[k] = Vec3{};
             W.force[k] = W.torque[k] = Vec3{};
             W.overlap[k] = 0.0;
+            if constexpr (Audit) W.audit[k] = ContactAudit{};
             continue;
         }
         const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, fd.normal, overlap);
@@ -207,7 +230,13 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
         Vec3 local_rolling;
         const StateRefs st =
             state_refs<Law>(W, k - W.normal_state_base, k - W.rolling_base, local_state, local_rolling);
-        const ContactResult res = Law::apply(pp, g, dt, lin, W.xi[k], *st.normal, *st.rolling);
+        [[maybe_unused]] ContactAudit audit;
+        const ContactResult res =
+            Law::template apply<Audit>(pp, g, dt, lin, W.xi[k], *st.normal, *st.rolling, &audit);
+        if constexpr (Audit) {
+            audit.wall_work = wall_work(wall, P.position[p], g, res, dt);
+            W.audit[k] = audit;
+        }
         W.force[k] = res.force_i;
         W.torque[k] = res.torque_i;
         W.overlap[k] = overlap;
@@ -222,8 +251,10 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
 // the law on each like a particle-wall contact (rigid wall: R* = R_i,
 // m* = m_i). Results go to the group's slots; the particle adds the group
 // sum later, in row order.
-template <class Law>
-double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin, std::uint32_t end) {
+// Audit: as wall_batch, per slot (MeshContacts::audit).
+template <class Law, bool Audit = false>
+double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
+                  std::uint32_t end) {
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
@@ -283,7 +314,13 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
             }
             const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, n, r - found[c].distance);
             const Vec3 contact_point = x + g.lever_i * n;
-            const ContactResult res = Law::apply(pp, g, dt, lin, xi, state, rolling);
+            [[maybe_unused]] ContactAudit audit;
+            const ContactResult res =
+                Law::template apply<Audit>(pp, g, dt, lin, xi, state, rolling, &audit);
+            if constexpr (Audit) {
+                audit.wall_work = wall_work(wall, x, g, res, dt);
+                M.audit[slot] = audit;
+            }
             if constexpr (Law::has_normal_state) M.normal_state[ns0 + c] = state;
             if constexpr (Law::has_rolling_state) M.rolling_spring[rs0 + c] = rolling;
             M.xi[slot] = xi;
@@ -300,6 +337,7 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
         for (int s = count; s < kMeshSlots; ++s) {
             M.xi[s0 + s] = Vec3{};
             M.overlap[s0 + s] = 0.0;
+            if constexpr (Audit) M.audit[s0 + s] = ContactAudit{};
             if constexpr (Law::has_normal_state) M.normal_state[ns0 + s] = NormalState{};
             if constexpr (Law::has_rolling_state) M.rolling_spring[rs0 + s] = Vec3{};
         }
@@ -357,19 +395,28 @@ decltype(auto) with_law(LawId law, F&& f) {
     return f.template operator()<JkrCdtLaw>();
 }
 
-inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
-                                       std::uint32_t hi, Vec3* force, Vec3* torque) {
-    return with_law(law, [&]<class Law>() { return pair_range<Law>(ctx, C, lo, hi, force, torque); });
+// `audit` picks the audited kernels (energy audit on): one branch per batch.
+inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C,
+                                       std::uint32_t lo, std::uint32_t hi, Vec3* force,
+                                       Vec3* torque, bool audit = false) {
+    return with_law(law, [&]<class Law>() {
+        return audit ? pair_range<Law, true>(ctx, C, lo, hi, force, torque)
+                     : pair_range<Law>(ctx, C, lo, hi, force, torque);
+    });
 }
 
-inline double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W, std::uint32_t b,
-                                  std::uint32_t e) {
-    return with_law(law, [&]<class Law>() { return wall_batch<Law>(ctx, W, b, e); });
+inline double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W,
+                                  std::uint32_t b, std::uint32_t e, bool audit = false) {
+    return with_law(law, [&]<class Law>() {
+        return audit ? wall_batch<Law, true>(ctx, W, b, e) : wall_batch<Law>(ctx, W, b, e);
+    });
 }
 
-inline double dispatch_mesh_batch(LawId law, const KernelContext& ctx, MeshContacts& M, std::uint32_t b,
-                                  std::uint32_t e) {
-    return with_law(law, [&]<class Law>() { return mesh_batch<Law>(ctx, M, b, e); });
+inline double dispatch_mesh_batch(LawId law, const KernelContext& ctx, MeshContacts& M,
+                                  std::uint32_t b, std::uint32_t e, bool audit = false) {
+    return with_law(law, [&]<class Law>() {
+        return audit ? mesh_batch<Law, true>(ctx, M, b, e) : mesh_batch<Law>(ctx, M, b, e);
+    });
 }
 
 }  // namespace grist

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "energy_audit.hpp"
 #include "materials.hpp"
 #include "vec3.hpp"
 
@@ -252,6 +253,24 @@ inline double jkr_cutoff_overlap(double gamma, double e_star, double r_eff) {
     return a_c * a_c / r_eff - 2.0 * std::sqrt(std::numbers::pi * gamma * a_c / e_star);
 }
 
+// Energy audit: the JKR potential U(delta) = integral of F_JKR d(delta) from
+// delta_c (where the force starts, 6.7), through the contact radius with
+// d(delta)/da = 2a/R* - sqrt(pi gamma / (E* a)) (6.7):
+//   U(a) = 8 E* a^5 / (15 R*^2) - (8/3) sqrt(pi gamma E*) a^(7/2) / R* + 2 pi gamma a^2,
+// stored = U(a) - U(a_c); gamma = 0 gives Hertz's 8/15 E* sqrt(R*) delta^(5/2).
+inline double jkr_potential(double gamma, double e_star, double r_eff, double a) {
+    const double a2 = a * a;
+    return 8.0 * e_star * a2 * a2 * a / (15.0 * r_eff * r_eff) -
+           (8.0 / 3.0) * std::sqrt(std::numbers::pi * gamma * e_star) * a2 * a * std::sqrt(a) /
+               r_eff +
+           2.0 * std::numbers::pi * gamma * a2;
+}
+inline double jkr_stored_energy(double gamma, double e_star, double r_eff, double delta) {
+    const double a = jkr_contact_radius(gamma, e_star, r_eff, delta);
+    const double a_c = gamma > 0.0 ? jkr_cutoff_radius(gamma, e_star, r_eff) : 0.0;
+    return jkr_potential(gamma, e_star, r_eff, a) - jkr_potential(gamma, e_star, r_eff, a_c);
+}
+
 // Normal damping and the tangential spring as in 6.1 with delta_+ = max(delta, 0)
 // (6.7: "S_n is undefined for delta < 0"); the tangential stiffness
 // S_t = 8 G* sqrt(R* delta_+) (6.7: "tangential elastic force as in 6.1").
@@ -314,9 +333,13 @@ struct ContactLaw {
     // Updates the tangential displacement `xi` (stored from i's side), the
     // law's normal state and the EPSD rolling spring `rolling_spring` (both
     // untouched by laws without them) and returns the contact's force and torques.
+    // Audit = true (energy audit only) also fills *audit with the contact's
+    // energy terms of this step (energy_audit.hpp); the force is the same.
+    template <bool Audit = false>
     static inline ContactResult apply(const PairParams& p, const ContactGeometry& g, double dt,
                                       const LinearCoefficients& lin, Vec3& xi, NormalState& state,
-                                      Vec3& rolling_spring) {
+                                      Vec3& rolling_spring,
+                                      [[maybe_unused]] ContactAudit* audit = nullptr) {
         const Vec3& n = g.normal;
         NormalStiffness s;
         if constexpr (Adhesive) {
@@ -352,6 +375,8 @@ struct ContactLaw {
                 xi *= q < 1e-5 ? 1.0 + q * (0.5 - 0.125 * q) : std::sqrt(1.0 + q);
             }
         }
+        [[maybe_unused]] Vec3 xi_old;  // the rotated spring before the advance (audit)
+        if constexpr (Audit) xi_old = xi;
         // steps 2-4: advance, trial force, Coulomb limit on spring + damping.
         // With cohesion the limit uses the non-cohesive normal force (6.8,
         // section 7); JKR the repulsive part 4 E* a^3/(3 R*) (6.7).
@@ -373,6 +398,8 @@ struct ContactLaw {
         if constexpr (N == NormalLaw::Jkr) f_ref = s.repulsive_force;
         if constexpr (Adhesive && !kRockyAdhesionLimitRepulsive) f_ref = f_n + f_adhesion;
         const double f_limit = p.friction * (f_ref > 0.0 ? f_ref : 0.0);
+        [[maybe_unused]] Vec3 xi_trial;  // the spring before the Coulomb limit (audit)
+        if constexpr (Audit) xi_trial = xi;
         Vec3 f_t;
         if constexpr (T == TangentialLaw::RockySliding) {
             // Rocky elastic-frictional law, force-laws.md 6.14: trial F* = P(F_prev) - K_tau ds
@@ -435,8 +462,12 @@ struct ContactLaw {
             double f_el = s.elastic_force;
             if constexpr (N == NormalLaw::Jkr) f_el = s.repulsive_force;
             const double f_roll = p.rolling_friction * (f_el > 0.0 ? f_el : 0.0);
-            r.torque_i -= (f_roll * g.radius_i) * unit_above(g.spin_i);
-            r.torque_j -= (f_roll * g.radius_j) * unit_above(g.spin_j);
+            const Vec3 roll_i = (f_roll * g.radius_i) * unit_above(g.spin_i);
+            const Vec3 roll_j = (f_roll * g.radius_j) * unit_above(g.spin_j);
+            r.torque_i -= roll_i;
+            r.torque_j -= roll_j;
+            if constexpr (Audit)
+                audit->rolling = dt * (dot(roll_i, g.spin_i) + dot(roll_j, g.spin_j));
         } else if constexpr (R == RollingLaw::Rvd) {
             // RVD, force-laws.md 6.2.3: tau_i = -mu_r F_n R* unit_omega_rel with
             // unit_omega_rel = cross(n, v_t)/|v_t|, v_t = (1/2) cross(omega_rel, r_ij)
@@ -451,6 +482,7 @@ struct ContactLaw {
             const Vec3 m = (f_roll * g.r_eff) * unit_above(w_roll);
             r.torque_i -= m;
             r.torque_j += p.rvd_sign * m;
+            if constexpr (Audit) audit->rolling = dt * dot(m, w);
         } else if constexpr (R == RollingLaw::Epsd) {
             // EPSD, force-laws.md 6.2.4 (Ai et al. 2011 type C):
             //   omega_rt = (omega_i - omega_j) - dot(., n) n
@@ -465,6 +497,7 @@ struct ContactLaw {
             const double mr = p.rolling_friction * g.r_eff;
             const double k_r = 2.25 * k_n * mr * mr;
             rotate_onto_plane(rolling_spring, n);
+            [[maybe_unused]] const Vec3 m_old = rolling_spring;  // audit
             rolling_spring += (k_r * dt) * w_rt;
             const double m_max = mr * std::fabs(f_total);
             const double mk2 = norm2(rolling_spring);
@@ -476,8 +509,89 @@ struct ContactLaw {
             const Vec3 m = rolling_spring + m_d;
             r.torque_i -= m;
             r.torque_j += m;
+            if constexpr (Audit) {
+                // The spring holds |M_k|^2 / (2 k_r). The dashpot's work, and
+                // when the limit caps the spring (as Coulomb's, 6.1.4) the
+                // spring's work M_k . w dt beyond its energy change at this k_r.
+                const double inv_k = k_r > 0.0 ? 1.0 / k_r : 0.0;
+                const double change = 0.5 * inv_k * (norm2(rolling_spring) - norm2(m_old));
+                const bool capped = mk2 > m_max * m_max;
+                audit->rolling =
+                    dt * dot(m_d, w_rt) + (capped ? dt * dot(rolling_spring, w_rt) - change : 0.0);
+                audit->spring = 0.5 * inv_k * norm2(rolling_spring);
+                audit->spring_change = change;
+            }
+        }
+        if constexpr (Audit) {
+            // Energy terms of this step (docs/architecture.md, "Energy audit").
+            // The force computed now acts around t + dt: its power is taken
+            // with the velocities the dashpot uses (normal: predicted to
+            // t + dt; tangential: the half step).
+            const double rate = overlap_rate + g.normal_rate_correction;
+            // Sliding (6.1.4 step 4, 6.14: the limit cut the spring): the
+            // tangential force's work on the step's displacement xi_trial -
+            // xi_old beyond the spring energy's change is friction; with the
+            // dashpot inside the limit it has no separate share then.
+            constexpr bool damping_outside_limit =
+                N == NormalLaw::HystereticSpring && !kHystereticLimitIncludesDamping;
+            const bool sliding = xi.x != xi_trial.x || xi.y != xi_trial.y || xi.z != xi_trial.z;
+            const Vec3 f_slide = damping_outside_limit ? -s.tangent_stiffness * xi : f_t;
+            const double tangential_damping =
+                sliding && !damping_outside_limit ? 0.0 : s.tangent_damping * norm2(v_t);
+            audit->damping = dt * (s.normal_damping * rate * rate + tangential_damping);
+            // The spring's energy change at this step's stiffness; what it
+            // loses as the stiffness changes or the contact ends is
+            // EnergyAudit::spring_loss.
+            const double change = 0.5 * s.tangent_stiffness * (norm2(xi) - norm2(xi_old));
+            audit->friction = sliding ? -dot(f_slide, xi_trial - xi_old) - change : 0.0;
+            audit->spring += 0.5 * s.tangent_stiffness * norm2(xi);
+            audit->spring_change += change;
+            double recoverable = 0.0;
+            audit->stored += audit->spring + normal_stored_energy(p, g, s, recoverable);
+            audit->recoverable = recoverable;
+            if constexpr (has_normal_state) audit->plastic_work = dt * s.elastic_force * rate;
+            if constexpr (Adhesive) {
+                // 6.13: the adhesive force's potential from the gap delta_adh where it starts.
+                const double reach = g.overlap + p.adhesion_distance;
+                audit->stored -= p.adhesion_force_per_mass * g.mass_min * reach +
+                                 0.5 * p.adhesion_linear *
+                                     rocky_loading_stiffness(p, g.radius_i, g.radius_j) * reach *
+                                     reach;
+            }
         }
         return r;
+    }
+
+    // Elastic energy held by the normal law now (energy audit). Hertz 6.1.1:
+    // 8/15 E* sqrt(R*) delta^(5/2) = (2/5) F_el delta; linear 6.11: k delta^2 / 2;
+    // JKR 6.7: jkr_stored_energy; linear cohesion 6.8: -k pi R* delta^2 / 2;
+    // Walton-Braun 6.9 and Rocky 6.12: the recoverable F^2 / (2 K_unload)
+    // (K2, K_nu: the unloading line; with Rocky's floor lambda > 0 an
+    // approximation, the unloading line ends on the floor), also returned in
+    // `recoverable`.
+    static inline double normal_stored_energy(const PairParams& p, const ContactGeometry& g,
+                                              const NormalStiffness& s, double& recoverable) {
+        double e = 0.0;
+        if constexpr (N == NormalLaw::HertzMindlin) {
+            e = 0.4 * s.elastic_force * g.overlap;
+        } else if constexpr (N == NormalLaw::LinearSpring) {
+            e = 0.5 * s.elastic_force * g.overlap;
+        } else if constexpr (N == NormalLaw::Jkr) {
+            e = jkr_stored_energy(p.surface_energy, p.e_star, g.r_eff, g.overlap);
+        } else if constexpr (N == NormalLaw::HystereticSpring) {
+            const double k2 = p.hyst_k2_ratio * p.hyst_k1_per_radius * g.r_eff;
+            recoverable = k2 > 0.0 ? 0.5 * s.elastic_force * s.elastic_force / k2 : 0.0;
+            e = recoverable;
+        } else if constexpr (N == NormalLaw::RockyHysteresis) {
+            const double k_nu =
+                p.rocky_unload_ratio * rocky_loading_stiffness(p, g.radius_i, g.radius_j);
+            recoverable = k_nu > 0.0 ? 0.5 * s.elastic_force * s.elastic_force / k_nu : 0.0;
+            e = recoverable;
+        }
+        if constexpr (Cohesive)
+            e -= 0.5 * p.cohesion_energy_density * std::numbers::pi * g.r_eff * g.overlap *
+                 g.overlap;
+        return e;
     }
 
     // For laws without extra state (and tests): no normal or rolling state.

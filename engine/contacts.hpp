@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "contact_laws.hpp"
+#include "energy_audit.hpp"
 #include "materials.hpp"
 #include "vec3.hpp"
 
@@ -52,6 +53,7 @@ struct PairContacts {
     std::vector<std::uint32_t> layer_touching;
     std::vector<double> overlap;           // > 0 in contact, else 0
     std::vector<std::uint32_t> touching;   // scratch of the force pass, one per pair
+    std::vector<ContactAudit> audit;       // energy audit only (else empty), one per pair
 
     std::size_t size() const { return i.size(); }
 };
@@ -70,6 +72,7 @@ struct WallContacts {
     LawRanges law_begin{};
     std::vector<Vec3> force, torque;
     std::vector<double> overlap;
+    std::vector<ContactAudit> audit;  // energy audit only (else empty), one per slot
     ParticleRows rows;  // entry = slot
 
     std::size_t size() const { return particle.size(); }
@@ -142,6 +145,7 @@ struct MeshContacts {
     std::vector<Vec3> slot_force;    // on the particle, N
     std::vector<Vec3> slot_torque;   // on the particle about its centre, N m
     std::vector<Vec3> slot_point;    // world contact point, m
+    std::vector<ContactAudit> audit;  // energy audit only (else empty), per slot
     // Per group: the sum over its slots, added to the particle in row order.
     std::vector<Vec3> force, torque;
     ParticleRows rows;  // entry = group

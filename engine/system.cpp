@@ -80,6 +80,10 @@ ParticleId System::add_sphere(const Vec3& x, const Vec3& v, const Vec3& omega, d
     particles.add_sphere(pid, x, v, omega, radius, material, materials[material].density,
                          temperature);
     particles.force.back() = particles.mass.back() * gravity;
+    // Energy audit: the kinetic energy the new sphere brings in.
+    if (energy_audit && audit_started_)
+        audit_.exchanged += 0.5 * particles.mass.back() * norm2(v) +
+                            0.5 * norm2(omega) / particles.inv_inertia.back();
     rebuild_pending_ = true;
     return pid;
 }
@@ -96,6 +100,56 @@ void System::initialize() {
     rebuild(true);
     compute_forces(0.0);
     if (!bonds.empty()) bonds.apply(particles, 0.0, parallel_);
+    if (energy_audit) {
+        const double kinetic_before = audit_.kinetic, stored_before = audit_.stored;
+        const double recoverable_before = audit_.recoverable, spring_before = audit_.spring_now;
+        collect_audit(false);
+        audit_.kinetic = kinetic_energy();
+        if (!audit_started_) {
+            audit_.kinetic_initial = audit_.kinetic;
+            audit_.stored_initial = audit_.stored;
+            audit_.recoverable_initial = audit_.recoverable;
+            audit_.spring_initial = audit_.spring_now;
+            audit_.plastic = audit_.spring_loss = 0.0;
+            audit_started_ = true;
+        } else {
+            // Particles added or removed from outside the step loop.
+            audit_.exchanged += audit_.kinetic + audit_.stored - kinetic_before - stored_before;
+            audit_.recoverable_initial += audit_.recoverable - recoverable_before;
+            audit_.plastic =
+                audit_.plastic_work_sum - (audit_.recoverable - audit_.recoverable_initial);
+            audit_.spring_initial += audit_.spring_now - spring_before;
+            audit_.spring_loss =
+                audit_.spring_change_sum - (audit_.spring_now - audit_.spring_initial);
+        }
+    }
+}
+
+void System::collect_audit(bool accumulate) {
+    EnergyAudit& a = audit_;
+    double stored = 0.0, recoverable = 0.0, spring = 0.0;
+    auto add = [&](const std::vector<ContactAudit>& terms) {
+        for (const ContactAudit& c : terms) {
+            stored += c.stored;
+            recoverable += c.recoverable;
+            spring += c.spring;
+            if (!accumulate) continue;
+            a.spring_change_sum += c.spring_change;
+            a.damping += c.damping;
+            a.friction += c.friction;
+            a.plastic_work_sum += c.plastic_work;
+            a.rolling += c.rolling;
+            a.wall_work += c.wall_work;
+        }
+    };
+    add(pairs_.audit);
+    add(wall_contacts_.audit);
+    add(mesh_contacts_.audit);
+    a.recoverable = recoverable;
+    a.plastic = a.plastic_work_sum - (recoverable - a.recoverable_initial);
+    a.spring_now = spring;
+    a.spring_loss = a.spring_change_sum - (spring - a.spring_initial);
+    a.stored = stored + bonds.stored_energy();
 }
 
 void System::force_rebuild(bool resort) { rebuild(resort); }
@@ -161,6 +215,13 @@ bool System::step() {
     }
     time += dt;
     ++step_count;
+    if (energy_audit) {
+        // Work of gravity over the drift, m g . (x_new - x_old) = dt m g . v(t + dt/2),
+        // summed in particle order.
+        Vec3 momentum{};
+        for (std::size_t p = 0; p < n; ++p) momentum += P.mass[p] * P.velocity[p];
+        audit_.gravity_work += dt * dot(gravity, momentum);
+    }
     // Checked before the rebuild, which would otherwise drop a NaN position
     // as "outside the domain".
     if (bad) return report_nonfinite();
@@ -196,7 +257,7 @@ bool System::step() {
     if (bonds.enabled()) {
         // Bonds made at this step's end start with zero force and take their
         // first increment next step (force-laws.md 6.5).
-        bonds.apply(P, dt, parallel_);
+        bonds.apply(P, dt, parallel_, energy_audit ? &audit_.bond_breakage : nullptr);
         bonds.form_due(P, time);
     }
     // Heat conduction over the contacts just evaluated (engine/heat.hpp).
@@ -217,6 +278,10 @@ bool System::step() {
         v[p] += (half * im[p]) * fw[p];
         w[p] += (half * ii[p]) * tw[p];
         bad |= !(all_finite(v[p]) && all_finite(w[p]));
+    }
+    if (energy_audit) {
+        collect_audit(true);
+        audit_.kinetic = kinetic_energy();
     }
     // The finiteness flags ride along the integration loops; only a bad step
     // pays for the scan that names the particle.
@@ -295,6 +360,11 @@ void System::rebuild(bool resort) {
         std::size_t count = 0;
         for (std::size_t p = 0; p < P.size(); ++p)
             if (!domain.contains(P.position[p])) outside[p] = 1, ++count;
+        if (count && energy_audit && audit_started_)
+            for (std::size_t p = 0; p < P.size(); ++p)
+                if (outside[p])
+                    audit_.exchanged -= 0.5 * P.mass[p] * norm2(P.velocity[p]) +
+                                        0.5 * norm2(P.angular_velocity[p]) / P.inv_inertia[p];
         if (count) removed_ += P.remove_flagged(outside);
     }
     const std::size_t n = P.size();
@@ -763,6 +833,12 @@ void System::build_mesh_contacts() {
 
 void System::compute_forces(double history_dt, bool forces_preset, bool defer_wall_gather) {
     const KernelContext ctx{particles, table, walls, history_dt, parallel_};
+    const bool audit = energy_audit;
+    if (audit) {
+        pairs_.audit.resize(pairs_.size());
+        wall_contacts_.audit.resize(wall_contacts_.size());
+        mesh_contacts_.audit.resize(mesh_contacts_.size() * kMeshSlots);
+    }
     ParticleStore& P = particles;
     const std::size_t n = P.size();
     Vec3* force = P.force.data();
@@ -823,8 +899,8 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
                     if (layer_owner_[static_cast<std::size_t>(layer)] % team != tid ||
                         begin[layer + 1] == begin[layer])
                         continue;
-                    const RangeResult r =
-                        dispatch_pair_range(law, ctx, pairs_, begin[layer], begin[layer + 1], force, torque);
+                    const RangeResult r = dispatch_pair_range(
+                        law, ctx, pairs_, begin[layer], begin[layer + 1], force, torque, audit);
                     ratio = std::max(ratio, r.overlap_ratio);
                     touching[layer] = r.touching;
                 }
@@ -836,13 +912,13 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
     for (int l = 0; l < kLawCount; ++l)
         if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
             ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
-                                                         wall_contacts_.law_begin[l],
-                                                         wall_contacts_.law_begin[l + 1]));
+                                                        wall_contacts_.law_begin[l],
+                                                        wall_contacts_.law_begin[l + 1], audit));
     for (int l = 0; l < kLawCount; ++l)
         if (mesh_contacts_.law_begin[l] < mesh_contacts_.law_begin[l + 1])
             ratio = std::max(ratio, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
-                                                         mesh_contacts_.law_begin[l],
-                                                         mesh_contacts_.law_begin[l + 1]));
+                                                        mesh_contacts_.law_begin[l],
+                                                        mesh_contacts_.law_begin[l + 1], audit));
     if (!defer_wall_gather) {
 #pragma omp parallel for schedule(static) if (parallel_)
         for (std::size_t p = 0; p < n; ++p) gather_wall_terms(p, force[p], torque[p]);

@@ -14,6 +14,7 @@
 
 #include "bonds.hpp"
 #include "contacts.hpp"
+#include "energy_audit.hpp"
 #include "heat.hpp"
 #include "materials.hpp"
 #include "particles.hpp"
@@ -61,6 +62,9 @@ public:
     // costs more than it saves. Which thread runs what never changes the
     // result, so this changes only speed (tests set 0 to exercise threads).
     std::size_t min_parallel_particles = 2048;
+    // Energy audit (scene key output.energy_audit, engine/energy_audit.hpp):
+    // set before initialize(); off runs exactly the unaudited kernels.
+    bool energy_audit = false;
     double time = 0.0;
     std::uint64_t step_count = 0;
 
@@ -94,6 +98,8 @@ public:
     double kinetic_energy() const;  // J, translational + rotational, order-independent sum
     double max_overlap_ratio() const { return max_overlap_ratio_; }  // over the run, delta/R_min
     double current_max_overlap_ratio() const { return current_overlap_ratio_; }
+    // The audit's cumulative terms (all zero unless energy_audit).
+    const EnergyAudit& energy() const { return audit_; }
     std::uint64_t rebuild_count() const { return rebuilds_; }
     std::uint64_t mesh_rebuild_count() const { return mesh_rebuilds_; }  // mesh candidates only
     std::uint64_t removed_count() const { return removed_; }
@@ -144,6 +150,11 @@ private:
     // Adds particle p's wall and mesh contact terms in slot order.
     void gather_wall_terms(std::size_t p, Vec3& f, Vec3& t) const;
     bool report_nonfinite();
+    // Energy audit: sums the contacts' terms of the force pass just done, in
+    // list order (thread-count independent), and the bonds' stored energy.
+    // accumulate = false (initialize): only the stored energies, the
+    // per-step terms of a force pass with dt = 0 are not work done.
+    void collect_audit(bool accumulate);
     double domain_reach() const;
 
     PairContacts pairs_;
@@ -168,6 +179,8 @@ private:
     double max_overlap_ratio_ = 0.0;
     double current_overlap_ratio_ = 0.0;
     std::optional<NonFiniteReport> nonfinite_;
+    EnergyAudit audit_;
+    bool audit_started_ = false;  // the t = 0 energies are recorded
 };
 
 }  // namespace grist

@@ -667,6 +667,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         system.dt = built.estimate.recommended;
     }
     add_bodies(scene, built, sim);
+    system.energy_audit = scene.output.energy_audit;
     system.initialize();
     sim.initialize();
     return built;

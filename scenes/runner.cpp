@@ -88,6 +88,12 @@ void check_output_names(const Scene& scene) {
     if (!problems.empty()) throw SceneError(std::move(problems));
 }
 
+const std::vector<std::string> kEnergyColumns = {
+    "energy_gravity_work", "energy_wall_work", "energy_exchanged",        "energy_delta_kinetic",
+    "energy_delta_stored", "energy_stored",    "energy_damping",          "energy_friction",
+    "energy_plastic",      "energy_rolling",   "energy_bond_breakage",    "energy_spring_loss",
+    "energy_dissipated",   "energy_residual",  "energy_relative_residual"};
+
 const std::vector<std::string> kSeriesColumns = {"time", "particles", "kinetic_energy", "contacts",
                                                   "max_overlap_over_radius"};
 
@@ -99,7 +105,18 @@ std::vector<std::string> series_columns(const System& dem) {
     if (dem.heat)
         for (const char* c : {"mean_temperature", "min_temperature", "max_temperature"})
             columns.push_back(c);
+    if (dem.energy_audit)
+        columns.insert(columns.end(), kEnergyColumns.begin(), kEnergyColumns.end());
     return columns;
+}
+
+// The energy audit's terms (engine/energy_audit.hpp), in the order of
+// kEnergyColumns: series.csv columns and summary.json's energy_audit object.
+std::vector<double> energy_terms(const EnergyAudit& a) {
+    return {
+        a.gravity_work,  a.wall_work,   a.exchanged,    a.delta_kinetic(), a.delta_stored(),
+        a.stored,        a.damping,     a.friction,     a.plastic,         a.rolling,
+        a.bond_breakage, a.spring_loss, a.dissipated(), a.residual(),      a.relative_residual()};
 }
 
 struct TemperatureStats {
@@ -418,6 +435,10 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             const TemperatureStats t = temperature_stats(dem.particles);
             values.insert(values.end(), {t.mean, t.min, t.max});
         }
+        if (dem.energy_audit) {
+            const std::vector<double> e = energy_terms(dem.energy());
+            values.insert(values.end(), e.begin(), e.end());
+        }
         series.add_row(values);
         std::vector<double> row{dem.time};
         for (std::size_t k = 0; k < dem.walls.size(); ++k) {
@@ -592,6 +613,17 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         summary.set("particle_steps_per_second", particle_steps / std::max(loop_seconds, 1e-12));
         summary.set("max_overlap_over_radius", dem.max_overlap_ratio());
         summary.set("kinetic_energy_final", dem.kinetic_energy());
+        if (dem.energy_audit) {
+            // Beside the throughput: the run's own integration error.
+            output::JsonObject e;
+            const std::vector<double> terms = energy_terms(dem.energy());
+            for (std::size_t k = 0; k < terms.size(); ++k)
+                e.set(kEnergyColumns[k].substr(std::string("energy_").size()), terms[k]);
+            e.set("kinetic_initial", dem.energy().kinetic_initial);
+            e.set("kinetic_final", dem.energy().kinetic);
+            e.set("stored_initial", dem.energy().stored_initial);
+            summary.set("energy_audit", e);
+        }
         summary.set("neighbor_rebuilds", static_cast<std::uint64_t>(dem.rebuild_count()));
         summary.set("mesh_candidate_rebuilds", static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
         summary.set("frames", static_cast<std::int64_t>(frame));

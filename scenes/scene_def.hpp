@@ -299,6 +299,8 @@ struct OutputDef {
     double every = 0.0;      // s between ParaView frames; 0 = first and last only
     double log_every = 0.0;  // s between time-series rows; 0 = automatic (1/200 of the run)
     bool plot = true;        // write a PNG of the headline quantity with gnuplot (and the plots below)
+    bool energy_audit =
+        false;  // energy terms in series.csv and summary.json (engine/energy_audit.hpp)
     std::vector<PlotDef> plots;
 };
 

@@ -1689,9 +1689,9 @@ void Loader::read_particles(const Val& item, std::size_t k, Scene& s) {
 }
 
 void Loader::read_output(const Val& v, OutputDef& o) {
-    MapReader m(*this, v, "a map with every, log_every, plot, plots");
+    MapReader m(*this, v, "a map with every, log_every, plot, plots, energy_audit");
     if (!m.ok()) return;
-    m.check_keys({"every", "log_every", "plot", "plots"});
+    m.check_keys({"every", "log_every", "plot", "plots", "energy_audit"});
     if (auto n = m.get("plots"))
         if (auto items = list(*n, "plots (maps with file, x, y)"))
             for (const Val& item : *items) {
@@ -1746,6 +1746,8 @@ void Loader::read_output(const Val& v, OutputDef& o) {
         if (auto x = non_negative(*n, "s")) o.log_every = *x;
     if (auto n = m.get("plot"))
         if (auto x = boolean(*n)) o.plot = *x;
+    if (auto n = m.get("energy_audit"))
+        if (auto x = boolean(*n)) o.energy_audit = *x;
 }
 
 void Loader::read_heat(const Val& v, Scene& s) {

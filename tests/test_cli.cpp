@@ -592,6 +592,37 @@ TEST_F(Cli, SetOverridesAKeyAndRefusesABadPath) {
     EXPECT_NE(r.err.find("did you mean 'duration'"), std::string::npos) << r.err;
 }
 
+// output.energy_audit (docs/outputs.md): summary.json's energy_audit object
+// beside particle_steps_per_second, its terms closing the balance
+// residual = inputs - (delta kinetic + delta stored + dissipated) to round-off,
+// the series.csv columns only when on, and final_particles.csv unchanged.
+TEST_F(Cli, EnergyAuditWritesSummaryAndSeriesAndChangesNoParticle) {
+    const fs::path scene = write("drop.yaml", drop_scene(0.01, "output: {plot: false}\n"));
+    const fs::path off = dir_ / "off", on = dir_ / "on";
+    Result r = grist({"run", scene.string(), "--out", off.string(), "--quiet", "--threads", "1"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = grist({"run", scene.string(), "--out", on.string(), "--quiet", "--threads", "1", "--set",
+               "output.energy_audit=true"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(read_text(off / "final_particles.csv"), read_text(on / "final_particles.csv"));
+    EXPECT_FALSE(json_has(read_text(off / "summary.json"), "energy_audit"));
+    EXPECT_EQ(read_text(off / "series.csv").find("energy_"), std::string::npos);
+    const std::string summary = read_text(on / "summary.json");
+    ASSERT_TRUE(json_has(summary, "energy_audit")) << summary;
+    ASSERT_TRUE(json_has(summary, "particle_steps_per_second"));
+    const double in = json_number(summary, "gravity_work") + json_number(summary, "wall_work") +
+                      json_number(summary, "exchanged");
+    const double out = json_number(summary, "delta_kinetic") +
+                       json_number(summary, "delta_stored") + json_number(summary, "dissipated");
+    EXPECT_GT(json_number(summary, "gravity_work"), 0.0) << summary;
+    EXPECT_NEAR(json_number(summary, "residual"), in - out, 1e-9 * std::fabs(in)) << summary;
+    EXPECT_LT(std::fabs(json_number(summary, "relative_residual")), 0.05) << summary;
+    const std::string header = lines_of(read_text(on / "series.csv")).front();
+    for (const char* c : {"energy_gravity_work", "energy_damping", "energy_friction",
+                          "energy_residual", "energy_relative_residual"})
+        EXPECT_NE(header.find(c), std::string::npos) << c << " in " << header;
+}
+
 TEST_F(Cli, ResultsDoNotDependOnTheThreadCount) {
     const fs::path scene = write("drop.yaml", drop_scene(0.01, "output: {plot: false}\n"));
     const fs::path out1 = dir_ / "t1", out2 = dir_ / "t2";
