@@ -18,8 +18,10 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "contact_laws.hpp"
@@ -37,12 +39,32 @@ double sphere_mass() {
     return testing::sphere_mass(kR, kRho);
 }
 
-// One sphere of kBeads above the plane z = 0 (rigid), audit on.
+// The square [-0.1, 0.1]^2 at z = 0 as 2 n^2 triangles, normals +z.
+Wall mesh_floor(int n) {
+    std::vector<Vec3> v;
+    std::vector<std::array<std::uint32_t, 3>> t;
+    const double half = 0.1, h = 2.0 * half / n;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) v.push_back({-half + i * h, -half + j * h, 0.0});
+    auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            t.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            t.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    return Wall::triangle_mesh("floor",
+                               std::make_shared<const geometry::TriangleMesh>(
+                                   geometry::TriangleMesh::from_triangles(v, t, 0.0)),
+                               Mat3::identity(), Vec3{});
+}
+
+// One sphere of kBeads above the floor z = 0 (rigid; the plane unless
+// `floor` is given), audit on.
 System sphere_on_plane(const InteractionDef& def, const Vec3& x0, const Vec3& v0, double dt,
-                       bool gravity) {
+                       bool gravity, const Wall* floor = nullptr) {
     System s = testing::make_system({kBeads, testing::rigid_material()}, def, dt, 0.2 * kR);
     if (gravity) s.gravity = {0, 0, -kG};
-    s.walls.push_back(Wall::plane("floor", Vec3{0, 0, 0}, Vec3{0, 0, 1}));
+    s.walls.push_back(floor ? *floor : Wall::plane("floor", Vec3{0, 0, 0}, Vec3{0, 0, 1}));
     s.walls.back().material = 1;
     s.add_sphere(x0, v0, Vec3{}, kR, 0);
     s.energy_audit = true;
@@ -215,7 +237,8 @@ TEST(EnergyAudit, SlidingToRollingFrictionLoss) {
 // which holds energy the particle never put in (set at the first force pass:
 // stored_initial); friction then also releases it: friction + damping =
 // m V^2 / 7 - delta_stored (1 %).
-void expect_conveyor(double restitution) {
+// `floor`: a mesh belt instead of the plane (the mesh slots' audit).
+void expect_conveyor(double restitution, const Wall* floor = nullptr) {
     InteractionDef def;
     def.restitution = restitution;
     def.friction = 0.5;
@@ -225,9 +248,10 @@ void expect_conveyor(double restitution) {
             .get(0, 1)
             .e_star;
     const double overlap = std::pow(3.0 * m * kG / (4.0 * e_star * std::sqrt(kR)), 2.0 / 3.0);
-    System s = sphere_on_plane(def, {0, 0, kR - overlap}, {}, 5e-6, true);
+    System s = sphere_on_plane(def, {0, 0.0011, kR - overlap}, {}, 5e-6, true, floor);
     s.walls[0].set_conveyor_velocity(Vec3{belt, 0, 0});
     s.initialize();
+    EXPECT_EQ(s.mesh_contacts().size(), floor ? 1u : 0u);  // the mesh path when asked for
     const double t_end = 2.0 * belt / (7.0 * 0.5 * kG);
     while (s.time < 1.3 * t_end) ASSERT_TRUE(s.step());
     const EnergyAudit& a = s.energy();
@@ -251,6 +275,12 @@ void expect_conveyor(double restitution) {
 TEST(EnergyAudit, ConveyorWorkAndFriction) {
     expect_conveyor(1.0);
     expect_conveyor(0.5);
+}
+
+TEST(EnergyAudit, ConveyorOnMeshBeltWorkAndFriction) {
+    const Wall belt = mesh_floor(7);
+    expect_conveyor(1.0, &belt);
+    expect_conveyor(0.5, &belt);
 }
 
 // A plane translating at U = 0.5 m/s along its normal hits a resting sphere
