@@ -395,6 +395,100 @@ TEST(EnergyAudit, OffAndOnSameMechanicsOneAndTwoThreadsBitwise) {
     EXPECT_EQ(std::memcmp(on1.data(), on2.data(), on1.size() * sizeof(double)), 0);
 }
 
+// Every other law family through the same heap (one material, a box):
+// linear spring, JKR, linear cohesion, Rocky adhesion, EPSD and RVD rolling.
+// The audit changes no bit of the state, and the balance closes: relative
+// residual below 2 % (the integration error; the mixed heap above measures
+// 1.2 %). dt = 2 us is about 25 steps per Hertz contact; Rocky's linear
+// unloading stiffness K_nl / e^2 (6.12, with L = 2R) is far stiffer at
+// this size, about 5 steps per period at 2 us (the audit shows a 5.6 %
+// residual there), so the Rocky cases run at 0.2 us.
+struct LawHeap {
+    std::vector<double> state;
+    EnergyAudit audit;
+};
+LawHeap law_heap(const InteractionDef& def, bool audit, double dt) {
+    System s = testing::make_system({kBeads, testing::rigid_material()}, def, dt, 2e-4);
+    s.gravity = {0, 0, -kG};
+    s.energy_audit = audit;
+    s.walls.push_back(Wall::box("box", Vec3{0, 0, 0}, Vec3{0.012, 0.012, 0.03}));
+    s.walls.back().material = 1;
+    Rng rng(9);
+    for (int k = 0; k < 150; ++k) {
+        const int ix = k % 5, iy = (k / 5) % 5, iz = k / 25;
+        s.add_sphere(Vec3{0.0024 + 0.0018 * ix, 0.0024 + 0.0018 * iy, 0.002 + 0.0018 * iz},
+                     Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)}, Vec3{},
+                     rng.uniform(4e-4, 8e-4), 0);
+    }
+    s.initialize();
+    for (int k = 0; k < 1500; ++k) EXPECT_TRUE(s.step());
+    LawHeap out;
+    for (std::size_t p = 0; p < s.particles.size(); ++p)
+        for (const Vec3* v :
+             {&s.particles.position[p], &s.particles.velocity[p], &s.particles.angular_velocity[p]})
+            out.state.insert(out.state.end(), {v->x, v->y, v->z});
+    out.audit = s.energy();
+    return out;
+}
+
+TEST(EnergyAudit, EveryLawFamilyBalancesAndChangesNoBit) {
+    InteractionDef base;
+    base.restitution = 0.4;
+    base.friction = 0.5;
+    struct Case {
+        const char* name;
+        InteractionDef def;
+        double dt = 2e-6;
+    };
+    std::vector<Case> cases;
+    InteractionDef d = base;
+    d.normal = NormalLaw::LinearSpring;
+    cases.push_back({"linear", d, 2e-6});
+    d = base;
+    d.normal = NormalLaw::Jkr;
+    d.surface_energy = 0.05;
+    cases.push_back({"jkr", d, 2e-6});
+    d = base;
+    d.cohesion_energy_density = 2e4;
+    cases.push_back({"cohesion", d, 2e-6});
+    d = base;
+    d.normal = NormalLaw::RockyHysteresis;
+    cases.push_back({"rocky", d, 2e-7});
+    d.adhesion = RockyAdhesion::Constant;
+    d.adhesion_distance = 2e-6;
+    d.adhesion_force_fraction = 0.5;
+    cases.push_back({"rocky constant adhesion", d, 2e-7});
+    d = base;
+    d.normal = NormalLaw::RockyHysteresis;
+    d.adhesion = RockyAdhesion::Linear;
+    d.adhesion_distance = 2e-6;
+    d.adhesion_stiffness_ratio = 0.1;
+    cases.push_back({"rocky adhesion", d, 2e-7});
+    d = base;
+    d.rolling_friction = 0.1;
+    d.rolling = RollingLaw::Epsd;
+    cases.push_back({"epsd", d, 2e-6});
+    d.rolling = RollingLaw::Rvd;
+    cases.push_back({"rvd", d, 2e-6});
+    for (const auto& [name, def, dt] : cases) {
+        const LawHeap off = law_heap(def, false, dt);
+        const LawHeap on = law_heap(def, true, dt);
+        ASSERT_EQ(off.state.size(), on.state.size());
+        EXPECT_EQ(std::memcmp(off.state.data(), on.state.data(), off.state.size() * sizeof(double)),
+                  0)
+            << name;
+        const EnergyAudit& a = on.audit;
+        std::printf(
+            "%s: gravity %.4e wall %.4e dKE %.4e dstored %.4e damping %.4e friction %.4e plastic "
+            "%.4e "
+            "rolling %.4e spring %.4e residual %.3e (relative %.3e)\n",
+            name, a.gravity_work, a.wall_work, a.delta_kinetic(), a.delta_stored(), a.damping,
+            a.friction, a.plastic, a.rolling, a.spring_loss, a.residual(), a.relative_residual());
+        EXPECT_GT(a.dissipated(), 0.0) << name;
+        EXPECT_LT(std::fabs(a.relative_residual()), 0.02) << name;
+    }
+}
+
 // Pure functions: the JKR potential is the integral of the JKR force
 // (force-laws.md 6.7), checked by finite differences dU/ddelta = F at
 // 1e-6 relative, zero at the cutoff, and Hertz's 8/15 E* sqrt(R*) delta^(5/2)
