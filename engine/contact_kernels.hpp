@@ -96,10 +96,19 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
     for (std::uint32_t k = lo; k < hi; ++k) {
         const std::uint32_t i = C.i[k], j = C.j[k];
         double rsum = rad[i] + rad[j];
-        // Laws acting beyond contact (JKR, Rocky adhesion) reach a gap up to their range.
-        if constexpr (Law::has_range)
-            rsum += Law::range(params[mat[i] * nmat + mat[j]], rad[i] * rad[j] / rsum);
-        const bool touch = norm2(x[j] - x[i]) < rsum * rsum;
+        bool touch;
+        if constexpr (Law::normal_law == NormalLaw::Jkr) {
+            // JKR acts down to the gap -delta_c = c cbrt(R*): gap < c cbrt(R*)
+            // is gap^3 < c^3 R* (also true for every overlap, gap < 0), which
+            // costs a square root instead of a cube root per candidate.
+            const double gap = std::sqrt(norm2(x[j] - x[i])) - rsum;
+            touch = gap * gap * gap < params[mat[i] * nmat + mat[j]].jkr_range_cubed_per_radius * (rad[i] * rad[j] / rsum);
+        } else {
+            // Laws acting beyond contact (Rocky adhesion) reach a gap up to their range.
+            if constexpr (Law::has_range)
+                rsum += Law::range(params[mat[i] * nmat + mat[j]], rad[i] * rad[j] / rsum);
+            touch = norm2(x[j] - x[i]) < rsum * rsum;
+        }
         touching[count] = k;
         count += touch;
         C.overlap[k] = 0.0;

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "contact_laws.hpp"
+
 namespace grist {
 
 const char* law_name(LawId law) {
@@ -114,6 +116,10 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
                     p.adhesion_linear = d.adhesion_stiffness_ratio;
             }
             p.surface_energy = d.surface_energy;
+            if (d.surface_energy > 0.0) {
+                const double c = -jkr_cutoff_overlap(d.surface_energy, p.e_star, 1.0);  // at R* = 1 m
+                p.jkr_range_cubed_per_radius = c * c * c;
+            }
         }
 }
 

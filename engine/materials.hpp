@@ -281,6 +281,9 @@ struct PairParams {
     double adhesion_linear = 0.0;          // k_a
     // JKR (6.7).
     double surface_energy = 0.0;
+    // JKR range: -delta_c = c cbrt(R*) (a_c grows as R*^(2/3)); this is c^3,
+    // so the candidate test compares gap^3 < c^3 R* with no cube root.
+    double jkr_range_cubed_per_radius = 0.0;
 };
 
 // beta of force-laws.md section 2.
