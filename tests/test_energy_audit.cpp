@@ -41,21 +41,7 @@ double sphere_mass() {
 
 // The square [-0.1, 0.1]^2 at z = 0 as 2 n^2 triangles, normals +z.
 Wall mesh_floor(int n) {
-    std::vector<Vec3> v;
-    std::vector<std::array<std::uint32_t, 3>> t;
-    const double half = 0.1, h = 2.0 * half / n;
-    for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i) v.push_back({-half + i * h, -half + j * h, 0.0});
-    auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-            t.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-            t.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-        }
-    return Wall::triangle_mesh("floor",
-                               std::make_shared<const geometry::TriangleMesh>(
-                                   geometry::TriangleMesh::from_triangles(v, t, 0.0)),
-                               Mat3::identity(), Vec3{});
+    return Wall::triangle_mesh("floor", testing::tiled_square(0.1, n), Mat3::identity(), Vec3{});
 }
 
 // One sphere of kBeads above the floor z = 0 (rigid; the plane unless

@@ -50,22 +50,7 @@ namespace fs = std::filesystem;
 constexpr double kR = 0.005, kRho = 2500.0, kG = 9.81;
 const Material kBeads{"beads", kRho, 1.0e8, 0.25};
 
-// [-half, half]^2 at z = 0 in n x n squares of two triangles, normals +z.
-std::shared_ptr<const geometry::TriangleMesh> tiled_square(double half, int n) {
-    std::vector<Vec3> v;
-    std::vector<std::array<std::uint32_t, 3>> t;
-    const double h = 2.0 * half / n;
-    for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i) v.push_back({-half + i * h, -half + j * h, 0.0});
-    auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-            t.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-            t.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-        }
-    return std::make_shared<const geometry::TriangleMesh>(
-        geometry::TriangleMesh::from_triangles(v, t, 0.0));
-}
+using testing::tiled_square;
 
 Wall worn_floor(double half, int n, const WearSettings& ws, const Vec3& origin = {}) {
     Wall w = Wall::triangle_mesh("floor", tiled_square(half, n), Mat3::identity(), origin);
