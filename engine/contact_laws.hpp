@@ -15,6 +15,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numbers>
 
 #include "energy_audit.hpp"
@@ -214,11 +216,26 @@ struct NormalSlot<NormalLaw::RockyHysteresis> {
 //   delta_c = a_c^2/R* - sqrt(4 pi gamma a_c / E*).
 // a(delta) solves a^2/R* - 2 sqrt(pi gamma a/E*) = delta on the stable branch
 // (Newton from the right, below), a_z^3 = 4 pi gamma R*^2/E* its value at delta = 0.
+// A cube root of x > 0 from above, cheaper than std::cbrt: a first guess
+// from the exponent bits, then one Newton step on y^3 - x, which is convex,
+// so the step lands at or right of the root (to round-off) from any
+// positive guess, within about 1e-3 of it. Only a starting bound needs it.
+inline double cbrt_from_above(double x) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    bits = bits / 3 + 0x2a9f7893782da1ceull;  // divides the biased exponent by 3
+    double y;
+    std::memcpy(&y, &bits, sizeof y);
+    return (2.0 * y + x / (y * y)) * (1.0 / 3.0);
+}
+
 inline double jkr_contact_radius(double gamma, double e_star, double r_eff, double delta) {
     const double hertz = std::sqrt(r_eff * std::max(delta, 0.0));
     if (!(gamma > 0.0)) return hertz;  // gamma = 0 recovers Hertz
     const double pge = std::numbers::pi * gamma / e_star;
-    const double a_z = std::cbrt(4.0 * pge * r_eff * r_eff);  // the root at delta = 0
+    // The root at delta = 0 is cbrt(4 pge R*^2); it only starts Newton, so a
+    // bound from above serves (cbrt_from_above).
+    const double a_z = cbrt_from_above(4.0 * pge * r_eff * r_eff);
     // Newton on u = sqrt(a): F(u) = u^4/R* - 2 sqrt(pge) u - delta, a
     // polynomial (no square root per iteration) and convex for u > 0, so
     // started right of the root it descends onto it monotonically. Start:

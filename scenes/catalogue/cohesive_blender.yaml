@@ -10,7 +10,7 @@
 # against -0.25 N m for the same 2000 beads without cohesion
 # (paddle_blender.yaml with --set particles.beads.fill.count=2000): the
 # cohesive bed resists the blades 3.6 times as much. About 75 s on 2
-# threads (JKR costs about 3 times a Hertz-Mindlin contact, see
+# threads (JKR costs about 2.7 times a Hertz-Mindlin contact, see
 # docs/accuracy.md). Scale with --set particles.beads.fill.count=...
 grist: 1
 name: cohesive blender
