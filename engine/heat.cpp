@@ -120,6 +120,19 @@ void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parall
     }
 }
 
+// Conductance of particle p touching a wall of material wm at `overlap`
+// (wall variant of 6.6.1: R* = R_i, E* of the pair, k_2 of the wall's
+// material); shared by analytic walls and mesh slots.
+template <class Law, HeatModel M>
+double wall_conductance(const PassContext& c, std::uint32_t p, std::uint16_t wm, double overlap,
+                        const LinearCoefficients& lin, const NormalState& state) {
+    const ParticleStore& P = c.P;
+    const PairParams& pp = c.table.get(P.material[p], wm);
+    const ContactGeometry g = normal_geometry(overlap, P.radius[p], 0.0, P.mass[p], 0.0);
+    const double* k = c.heat.conductivity.data();
+    return conductance_for_radius<M>(k[P.material[p]], k[wm], contact_radius_at_r_eff<Law>(pp, g, lin, state));
+}
+
 // Analytic wall contacts [lo, hi) of law Law against fixed-temperature walls
 // (wall variant of 6.6.1: R* = R_i, E* with the wall's material, k_2 = the
 // wall material's conductivity, T_2 = T_w). One result slot per contact.
@@ -127,7 +140,6 @@ template <class Law, HeatModel M>
 void wall_pass(const PassContext& c, const WallContacts& W, std::uint32_t lo, std::uint32_t hi,
                double* heat, double* conductance, bool parallel) {
     const ParticleStore& P = c.P;
-    const double* k = c.heat.conductivity.data();
 #pragma omp parallel for schedule(static) if (parallel)
     for (std::uint32_t e = lo; e < hi; ++e) {
         heat[e] = conductance[e] = 0.0;
@@ -135,15 +147,11 @@ void wall_pass(const PassContext& c, const WallContacts& W, std::uint32_t lo, st
         const double overlap = W.overlap[e];
         if (!(overlap > 0.0) || !c.heat.wall_fixed(w)) continue;
         const std::uint32_t p = W.particle[e];
-        const std::uint16_t wm = c.walls[w].material;
-        const PairParams& pp = c.table.get(P.material[p], wm);
-        const ContactGeometry g = normal_geometry(overlap, P.radius[p], 0.0, P.mass[p], 0.0);
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[e - W.linear_base];
         NormalState state{};
         if constexpr (Law::has_normal_state) state = W.normal_state[e - W.normal_state_base];
-        const double h = conductance_for_radius<M>(k[P.material[p]], k[wm],
-                                                   contact_radius_at_r_eff<Law>(pp, g, lin, state));
+        const double h = wall_conductance<Law, M>(c, p, c.walls[w].material, overlap, lin, state);
         heat[e] = h * (c.heat.wall_temperature[w] - P.temperature[p]);
         conductance[e] = h;
     }
@@ -155,7 +163,6 @@ template <class Law, HeatModel M>
 void mesh_pass(const PassContext& c, const MeshContacts& G, std::uint32_t lo, std::uint32_t hi,
                double* heat, double* conductance, bool parallel) {
     const ParticleStore& P = c.P;
-    const double* k = c.heat.conductivity.data();
 #pragma omp parallel for schedule(static) if (parallel)
     for (std::uint32_t grp = lo; grp < hi; ++grp) {
         heat[grp] = conductance[grp] = 0.0;
@@ -163,7 +170,6 @@ void mesh_pass(const PassContext& c, const MeshContacts& G, std::uint32_t lo, st
         if (!c.heat.wall_fixed(w)) continue;
         const std::uint32_t p = G.particle[grp];
         const std::uint16_t wm = c.walls[w].material;
-        const PairParams& pp = c.table.get(P.material[p], wm);
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = G.lin[grp - G.linear_base];
         const double t_w = c.heat.wall_temperature[w];
@@ -172,14 +178,12 @@ void mesh_pass(const PassContext& c, const MeshContacts& G, std::uint32_t lo, st
             const std::size_t slot = static_cast<std::size_t>(grp) * kMeshSlots + s;
             const double overlap = G.overlap[slot];
             if (!(overlap > 0.0)) continue;
-            const ContactGeometry g = normal_geometry(overlap, P.radius[p], 0.0, P.mass[p], 0.0);
             NormalState state{};
             if constexpr (Law::has_normal_state)
                 state = G.normal_state[static_cast<std::size_t>(grp - G.normal_state_base) *
                                            kMeshSlots +
                                        s];
-            const double h = conductance_for_radius<M>(
-                k[P.material[p]], k[wm], contact_radius_at_r_eff<Law>(pp, g, lin, state));
+            const double h = wall_conductance<Law, M>(c, p, wm, overlap, lin, state);
             q_sum += h * (t_w - P.temperature[p]);
             h_sum += h;
         }
