@@ -20,7 +20,9 @@ add_library(grist_warnings INTERFACE)
 target_compile_options(grist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
 # sqrt() without the errno branch: Grist never reads errno.
-target_compile_options(grist_warnings INTERFACE -fno-math-errno)
+# No fused multiply-add contraction anywhere: the AVX-512 kernels must give
+# the scalar kernels' bits, and a -march=native build the generic build's.
+target_compile_options(grist_warnings INTERFACE -fno-math-errno -ffp-contract=off)
 if(GRIST_WERROR)
   target_compile_options(grist_warnings INTERFACE -Werror)
 endif()

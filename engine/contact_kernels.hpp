@@ -24,6 +24,9 @@ struct KernelContext {
     const std::vector<Wall>& walls;
     double history_dt;  // dt of the tangential increment (0 = evaluate without advancing)
     bool parallel;      // run the batch loops on the OpenMP team (System::min_parallel_particles)
+    // Use the AVX-512 law passes where a law has one (pair_kernel_simd.cpp;
+    // same bits as the scalar ones). True only if the CPU supports them.
+    bool simd = false;
 };
 
 // Particle-particle contacts of the index range [lo, hi), run by one thread,
@@ -73,27 +76,32 @@ inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
     return 1.4 * a * b / (a + b);
 }
 
-// Audit = true (energy audit on, energy_audit.hpp) also writes each
-// contact's energy terms to the list's `audit` array (sized by the caller);
-// the forces are the same bits.
+// compact_touching's candidate test over the whole blocks of 8 of [lo, hi),
+// AVX-512 (pair_kernel_simd.cpp), for laws acting only in contact: appends
+// to C.touching from `count` (updated) and returns where it stopped. The
+// same bits and list as the scalar loop.
+std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi,
+                                      std::uint32_t& count, bool reset_normal_state, bool reset_rolling_state);
+
+// Pass 1 of pair_range: tests every candidate of [lo, hi), writes the
+// touching ones' indices to C.touching[lo, count) in list order and returns
+// count; a candidate that no longer touches forgets its history (force-laws.md
+// section 5 rule 3) and reads overlap 0.
 template <class Law, bool Audit = false>
-RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
-                       std::uint32_t hi, Vec3* force, Vec3* torque) {
+std::uint32_t compact_touching(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi) {
     const ParticleStore& P = ctx.particles;
     const Vec3* x = P.position.data();
-    const Vec3* v = P.velocity.data();
-    const Vec3* w = P.angular_velocity.data();
-    const Vec3* hk = P.half_kick.data();
     const double* rad = P.radius.data();
-    const double* mass = P.mass.data();
-    const std::uint16_t* mat = P.material.data();
-    const PairParams* params = ctx.table.data();
-    const std::size_t nmat = ctx.table.material_count();
-    const double dt = ctx.history_dt;
+    [[maybe_unused]] const std::uint16_t* mat = P.material.data();
+    [[maybe_unused]] const PairParams* params = ctx.table.data();
+    [[maybe_unused]] const std::size_t nmat = ctx.table.material_count();
     std::uint32_t* touching = C.touching.data();
-    double ratio = 0.0;
     std::uint32_t count = lo;
-    for (std::uint32_t k = lo; k < hi; ++k) {
+    std::uint32_t k = lo;
+    if constexpr (!Audit && !Law::has_range)
+        if (ctx.simd)
+            k = compact_touching_avx512(ctx, C, lo, hi, count, Law::has_normal_state, Law::has_rolling_state);
+    for (; k < hi; ++k) {
         const std::uint32_t i = C.i[k], j = C.j[k];
         double rsum = rad[i] + rad[j];
         bool touch;
@@ -117,7 +125,36 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         reset_state_unless<Law>(C, k - C.normal_state_base, k - C.rolling_base, keep);
         if constexpr (Audit) C.audit[k] = ContactAudit{};
     }
-    for (std::uint32_t m = lo; m < count; ++m) {
+    return count;
+}
+
+// The particle fields the pair law passes read (scalar and AVX-512).
+struct PairKernelFields {
+    const Vec3* position;
+    const Vec3* velocity;
+    const Vec3* angular_velocity;
+    const Vec3* half_kick;
+    const double* radius;
+    const double* mass;
+    const std::uint16_t* material;
+};
+inline PairKernelFields pair_kernel_fields(const ParticleStore& P) {
+    return {P.position.data(), P.velocity.data(), P.angular_velocity.data(), P.half_kick.data(),
+            P.radius.data(),   P.mass.data(),     P.material.data()};
+}
+
+// Pass 2 of pair_range: the law over the touching pairs C.touching[m_lo,
+// m_hi), in that order; returns the largest delta / R_min.
+template <class Law, bool Audit = false>
+double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo, std::uint32_t m_hi,
+                     Vec3* force, Vec3* torque) {
+    const auto [x, v, w, hk, rad, mass, mat] = pair_kernel_fields(ctx.particles);
+    const PairParams* params = ctx.table.data();
+    const std::size_t nmat = ctx.table.material_count();
+    const double dt = ctx.history_dt;
+    const std::uint32_t* touching = C.touching.data();
+    double ratio = 0.0;
+    for (std::uint32_t m = m_lo; m < m_hi; ++m) {
         const std::uint32_t k = touching[m];
         const std::uint32_t i = C.i[k], j = C.j[k];
         const Vec3 d = x[j] - x[i];
@@ -159,6 +196,38 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
         C.overlap[k] = g.overlap;
         ratio = std::max(ratio, g.overlap / std::min(rad[i], rad[j]));
     }
+    return ratio;
+}
+
+// The law passes with an AVX-512 version (pair_kernel_simd.cpp): Hertz-Mindlin
+// with no or CDT rolling resistance, the Mindlin tangential spring, no
+// cohesion. It gives the same bits as pair_law_pass.
+template <class Law>
+inline constexpr bool kHasSimdLawPass = Law::normal_law == NormalLaw::HertzMindlin &&
+                                        (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
+                                        Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive &&
+                                        !Law::adhesive;
+
+// Runs the AVX-512 law pass over the whole blocks of 8 of touching[m_lo,
+// m_hi) and returns where it stopped (m_lo + 8 floor((m_hi - m_lo) / 8));
+// `ratio` takes the largest delta / R_min seen. Only for kHasSimdLawPass laws
+// and when simd_kernels_supported().
+template <RollingLaw R>
+std::uint32_t hertz_mindlin_law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
+                                            std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio);
+
+// Audit = true (energy audit on, energy_audit.hpp) also writes each
+// contact's energy terms to the list's `audit` array (sized by the caller);
+// the forces are the same bits.
+template <class Law, bool Audit = false>
+RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
+                       std::uint32_t hi, Vec3* force, Vec3* torque) {
+    const std::uint32_t count = compact_touching<Law, Audit>(ctx, C, lo, hi);
+    double ratio = 0.0;
+    std::uint32_t m = lo;
+    if constexpr (!Audit && kHasSimdLawPass<Law>)
+        if (ctx.simd) m = hertz_mindlin_law_pass_avx512<Law::rolling_law>(ctx, C, lo, count, force, torque, ratio);
+    ratio = std::max(ratio, pair_law_pass<Law, Audit>(ctx, C, m, count, force, torque));
     return {ratio, count - lo};
 }
 

@@ -825,7 +825,8 @@ void System::build_mesh_contacts() {
 }
 
 void System::compute_forces(double history_dt, bool forces_preset, bool defer_wall_gather) {
-    const KernelContext ctx{particles, table, walls, history_dt, parallel_};
+    const KernelContext ctx{particles, table, walls, history_dt, parallel_,
+                            simd_kernels && simd_kernels_supported()};
     const bool audit = energy_audit;
     if (audit) {
         pairs_.audit.resize(pairs_.size());

@@ -45,6 +45,10 @@ struct NonFiniteReport {
     std::string field;  // "position", "velocity", "angular_velocity" or "temperature"
 };
 
+// True when this CPU runs the AVX-512 contact kernels (checked once;
+// engine/pair_kernel_simd.cpp).
+bool simd_kernels_supported();
+
 class System {
 public:
     ParticleStore particles;
@@ -65,6 +69,10 @@ public:
     // Energy audit (scene key output.energy_audit, engine/energy_audit.hpp):
     // set before initialize(); off runs exactly the unaudited kernels.
     bool energy_audit = false;
+    // The AVX-512 law passes where a law has one and the CPU supports them
+    // (engine/pair_kernel_simd.cpp). They give the same bits as the scalar
+    // passes, so this changes only speed (`grist run --no-simd`).
+    bool simd_kernels = true;
     double time = 0.0;
     std::uint64_t step_count = 0;
 

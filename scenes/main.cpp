@@ -21,7 +21,7 @@ const char* kUsage = R"(grist - discrete element simulation of granular material
 
 usage:
   grist run SCENE.yaml [--out DIR] [--threads N] [--set key.path=value ...]
-                       [--allow-large-dt] [--quiet]
+                       [--allow-large-dt] [--quiet] [--no-simd]
   grist check SCENE.yaml [--threads N] [--set key.path=value ...] [--allow-large-dt]
   grist --help | --version
 
@@ -42,6 +42,8 @@ options:
                       (repeatable; list items by [index] or by name)
   --allow-large-dt    accept an explicit time.dt above the stable limit
   --quiet             no progress output
+  --no-simd           run the scalar contact kernels even where the CPU has
+                      AVX-512 (same results to the last bit, slower)
   -h, --help          this text
   --version           version of grist and of the libraries it uses
 
@@ -113,7 +115,8 @@ int main(int argc, char** argv) {
     }
     grist::scene::RunOptions options;
     std::string scene;
-    const std::vector<std::string> flags{"--out", "--threads", "--set", "--allow-large-dt", "--quiet"};
+    const std::vector<std::string> flags{"--out", "--threads", "--set", "--allow-large-dt", "--quiet",
+                                         "--no-simd"};
     for (std::size_t k = 1; k < args.size(); ++k) {
         const std::string& a = args[k];
         auto value = [&](const std::string& flag) -> const std::string* {
@@ -143,6 +146,8 @@ int main(int argc, char** argv) {
             options.allow_large_dt = true;
         } else if (a == "--quiet") {
             options.quiet = true;
+        } else if (a == "--no-simd") {
+            options.no_simd = true;
         } else if (a == "-h" || a == "--help") {
             std::cout << kUsage;
             return 0;

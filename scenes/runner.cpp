@@ -352,6 +352,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     const auto setup_start = Clock::now();
     if (!prepare(scene_path, options, scene, sim, built)) return kExitBadInput;
     System& dem = sim.dem;
+    dem.simd_kernels = !options.no_simd;
     const double duration = scene.duration;
     const std::uint64_t total_steps = step_count_for(duration, dem.dt);
     if (total_steps == 0) {
@@ -610,6 +611,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             summary.set("stream_backlog_kg", backlog);
         }
         summary.set("threads", static_cast<std::int64_t>(threads));
+        summary.set("simd_kernels", dem.simd_kernels && simd_kernels_supported());
         summary.set("wall_seconds", loop_seconds);
         summary.set("setup_seconds", setup_seconds);
         summary.set("total_wall_seconds", seconds_since(setup_start));

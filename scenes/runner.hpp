@@ -14,6 +14,7 @@ struct RunOptions {
     std::vector<std::string> overrides;  // --set key.path=value
     bool allow_large_dt = false;
     bool quiet = false;                  // no progress output
+    bool no_simd = false;                // --no-simd: scalar kernels only (same bits, slower)
 };
 
 // Exit codes shared by the commands.

@@ -1,0 +1,379 @@
+// The Hertz-Mindlin particle-pair law pass, eight contacts per AVX-512
+// instruction. The scalar pass (pair_law_pass) is bound by the latency of one
+// contact's chain of square roots and divisions; eight independent contacts
+// in the lanes of one register hide it. The lanes repeat the scalar
+// operations one for one (same order, no fused multiply-add, the scalar
+// branches as lane masks), so the results are the same bits as the scalar
+// pass (tests/test_simd_kernels.cpp): the choice never changes a result.
+// The forces are added to the particles lane by lane in list order, as the
+// scalar pass does. Compiled for AVX-512 by function attribute only, so the
+// rest of the program stays generic x86-64; simd_kernels_supported() checks
+// the CPU at run time.
+#include <immintrin.h>
+
+#include <cstddef>
+
+#include "contact_kernels.hpp"
+
+namespace grist {
+
+bool simd_kernels_supported() {
+    static const bool supported =
+        __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+    return supported;
+}
+
+// Everything below is compiled for AVX-512F (and runs only where
+// simd_kernels_supported()); the helpers are internal and always inlined.
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512vl")
+// GCC 12's gather intrinsics start from an undefined register (`__Y`) that
+// every lane then overwrites; it warns about it falsely.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#define GRIST_AVX512 __attribute__((always_inline)) inline
+
+namespace {
+
+// Eight doubles, one per contact, with the scalar arithmetic of vec3.hpp.
+struct D8 {
+    __m512d v;
+};
+GRIST_AVX512 D8 operator+(D8 a, D8 b) {
+    return {_mm512_add_pd(a.v, b.v)};
+}
+GRIST_AVX512 D8 operator-(D8 a, D8 b) {
+    return {_mm512_sub_pd(a.v, b.v)};
+}
+GRIST_AVX512 D8 operator*(D8 a, D8 b) {
+    return {_mm512_mul_pd(a.v, b.v)};
+}
+GRIST_AVX512 D8 operator/(D8 a, D8 b) {
+    return {_mm512_div_pd(a.v, b.v)};
+}
+// Flips the sign bit, as the scalar unary minus.
+GRIST_AVX512 D8 operator-(D8 a) {
+    return {_mm512_castsi512_pd(
+        _mm512_xor_si512(_mm512_castpd_si512(a.v),
+                         _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL))))};
+}
+GRIST_AVX512 D8 splat(double s) {
+    return {_mm512_set1_pd(s)};
+}
+GRIST_AVX512 D8 sqrt8(D8 a) {
+    return {_mm512_sqrt_pd(a.v)};
+}
+// mask ? a : b, lane by lane.
+GRIST_AVX512 D8 select(__mmask8 mask, D8 a, D8 b) {
+    return {_mm512_mask_blend_pd(mask, b.v, a.v)};
+}
+GRIST_AVX512 __mmask8 greater(D8 a, D8 b) {
+    return _mm512_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ);
+}
+GRIST_AVX512 __mmask8 less(D8 a, D8 b) {
+    return _mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ);
+}
+GRIST_AVX512 __mmask8 not_equal(D8 a, D8 b) {
+    return _mm512_cmp_pd_mask(a.v, b.v, _CMP_NEQ_UQ);
+}
+// The scalar code's `a > 0.0 ? a : 0.0` (NaN -> 0).
+GRIST_AVX512 D8 positive_part(D8 a) {
+    return select(greater(a, splat(0.0)), a, splat(0.0));
+}
+// The scalar std::min(a, b) = b < a ? b : a.
+GRIST_AVX512 D8 min8(D8 a, D8 b) {
+    return select(less(b, a), b, a);
+}
+
+struct V8 {
+    D8 x, y, z;
+};
+GRIST_AVX512 V8 operator+(const V8& a, const V8& b) {
+    return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+GRIST_AVX512 V8 operator-(const V8& a, const V8& b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+GRIST_AVX512 V8 operator*(D8 s, const V8& a) {
+    return {s * a.x, s * a.y, s * a.z};
+}
+GRIST_AVX512 D8 dot(const V8& a, const V8& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+GRIST_AVX512 V8 cross(const V8& a, const V8& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+GRIST_AVX512 V8 select(__mmask8 mask, const V8& a, const V8& b) {
+    return {select(mask, a.x, b.x), select(mask, a.y, b.y), select(mask, a.z, b.z)};
+}
+
+// Lane L reads base[index[L]] (doubles) or the Vec3 base[index3[L] / 3].
+GRIST_AVX512 D8 gather(const double* base, __m256i index) {
+    return {_mm512_i32gather_pd(index, base, 8)};
+}
+GRIST_AVX512 V8 gather(const Vec3* base, __m256i index3) {
+    const double* b = reinterpret_cast<const double*>(base);
+    return {gather(b, index3), gather(b + 1, index3), gather(b + 2, index3)};
+}
+// Lane L reads the Vec3 base[index[L]]: eight masked 3-double loads (no
+// read past a Vec3, so none past the array) and a transpose, cheaper than
+// three gathers.
+GRIST_AVX512 V8 load_lanes(const Vec3* base, const std::uint32_t* index) {
+    auto row = [&](int lane) {
+        return _mm256_maskz_loadu_pd(0x7, reinterpret_cast<const double*>(base + index[lane]));
+    };
+    // z_a = [x y z 0 | x y z 0] of lanes a and a + 4.
+    const __m512d z0 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(0)), row(4), 1);
+    const __m512d z1 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(1)), row(5), 1);
+    const __m512d z2 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(2)), row(6), 1);
+    const __m512d z3 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(3)), row(7), 1);
+    const __m512d t0 = _mm512_unpacklo_pd(z0, z1);  // x0 x1 z0 z1 | x4 x5 z4 z5
+    const __m512d t1 = _mm512_unpackhi_pd(z0, z1);  // y0 y1 .  .  | y4 y5 .  .
+    const __m512d t2 = _mm512_unpacklo_pd(z2, z3);  // x2 x3 z2 z3 | x6 x7 z6 z7
+    const __m512d t3 = _mm512_unpackhi_pd(z2, z3);  // y2 y3 .  .  | y6 y7 .  .
+    const __m512i first = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+    const __m512i second = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+    return {{_mm512_permutex2var_pd(t0, first, t2)},
+            {_mm512_permutex2var_pd(t1, first, t3)},
+            {_mm512_permutex2var_pd(t0, second, t2)}};
+}
+
+// The PairParams field at byte offset `offset` of params[index[L]].
+GRIST_AVX512 D8 gather_param(const PairParams* params, std::size_t offset,
+                             __m256i index_in_doubles) {
+    return gather(reinterpret_cast<const double*>(reinterpret_cast<const char*>(params) + offset),
+                  index_in_doubles);
+}
+
+// CDT's unit_above (ContactLaw::unit_above): w / |w| for |w|^2 > 1e-24, else 0.
+GRIST_AVX512 V8 unit_above(const V8& w) {
+    const D8 w2 = dot(w, w);
+    const __mmask8 big = greater(w2, splat(1e-24));
+    const D8 inv = splat(1.0) / sqrt8(w2);
+    return select(big, inv * w, V8{splat(0.0), splat(0.0), splat(0.0)});
+}
+
+}  // namespace
+
+static_assert(sizeof(PairParams) % sizeof(double) == 0, "PairParams is gathered in doubles");
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is gathered as three doubles");
+
+// The scalar operations of pair_law_pass + ContactLaw::apply for
+// NormalSlot<HertzMindlin> and the Mindlin tangential spring (6.1.1-6.1.4),
+// with CDT (6.1.3) for R == Cdt; see there for the formulas and their sources.
+template <RollingLaw R>
+std::uint32_t hertz_mindlin_law_pass_avx512(const KernelContext& ctx, PairContacts& C,
+                                            std::uint32_t m_lo, std::uint32_t m_hi, Vec3* force,
+                                            Vec3* torque, double& ratio) {
+    static_assert(R == RollingLaw::None || R == RollingLaw::Cdt);
+    const auto [x, v, w, hk, rad, mass, mat] = pair_kernel_fields(ctx.particles);
+    const PairParams* params = ctx.table.data();
+    const std::uint32_t nmat = static_cast<std::uint32_t>(ctx.table.material_count());
+    const D8 dt = splat(ctx.history_dt);
+    const std::uint32_t* touching = C.touching.data();
+    Vec3* xi_all = C.xi.data();
+    const int* pair_i = reinterpret_cast<const int*>(C.i.data());
+    const int* pair_j = reinterpret_cast<const int*>(C.j.data());
+    constexpr int kParamStride = static_cast<int>(sizeof(PairParams) / sizeof(double));
+    __m512d ratio8 = _mm512_set1_pd(0.0);
+    const std::uint32_t m_end = m_lo + (m_hi - m_lo) / 8 * 8;
+    for (std::uint32_t m = m_lo; m < m_end; m += 8) {
+        const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(touching + m));
+        const __m256i i = _mm256_i32gather_epi32(pair_i, k, 4);
+        const __m256i j = _mm256_i32gather_epi32(pair_j, k, 4);
+        alignas(32) std::uint32_t li[8], lj[8], lk[8];
+        _mm256_store_si256(reinterpret_cast<__m256i*>(li), i);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(lj), j);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(lk), k);
+
+        // Geometry (pair_law_pass).
+        const V8 xi_pos = load_lanes(x, li), xj_pos = load_lanes(x, lj);
+        const D8 r_i = gather(rad, i), r_j = gather(rad, j);
+        const V8 d = xj_pos - xi_pos;
+        const D8 rsum = r_i + r_j;
+        const D8 dist = sqrt8(dot(d, d));
+        const __mmask8 apart = greater(dist, splat(0.0));
+        const V8 n = select(apart, (splat(1.0) / dist) * d, V8{splat(1.0), splat(0.0), splat(0.0)});
+        const D8 overlap = rsum - dist;
+        const D8 lever_i = r_i - splat(0.5) * overlap;
+        const D8 lever_j = r_j - splat(0.5) * overlap;
+        const V8 w_i = load_lanes(w, li), w_j = load_lanes(w, lj);
+        const V8 contact_velocity = (load_lanes(v, li) + lever_i * cross(w_i, n)) -
+                                    (load_lanes(v, lj) - lever_j * cross(w_j, n));
+        const D8 normal_rate_correction = dot(load_lanes(hk, li) - load_lanes(hk, lj), n);
+        const D8 r_eff = r_i * r_j / rsum;
+        const D8 m_i = gather(mass, i), m_j = gather(mass, j);
+        const D8 m_eff = m_i * m_j / (m_i + m_j);
+
+        // The pair's parameters: one broadcast when the eight share a
+        // material pair (the usual case), else gathered.
+        alignas(32) int pidx[8];
+        for (int L = 0; L < 8; ++L) pidx[L] = static_cast<int>(mat[li[L]] * nmat + mat[lj[L]]);
+        bool one_pair = true;
+        for (int L = 1; L < 8; ++L) one_pair &= pidx[L] == pidx[0];
+        D8 e_star, g_star, hm_damping, ratio_sqrt, friction, rolling_friction;
+        if (one_pair) {
+            const PairParams& pp = params[pidx[0]];
+            e_star = splat(pp.e_star);
+            g_star = splat(pp.g_star);
+            hm_damping = splat(pp.hm_damping);
+            ratio_sqrt = splat(pp.hm_stiffness_ratio_sqrt);
+            friction = splat(pp.friction);
+            rolling_friction = splat(pp.rolling_friction);
+        } else {
+            const __m256i pd =
+                _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(pidx)),
+                                   _mm256_set1_epi32(kParamStride));
+            e_star = gather_param(params, offsetof(PairParams, e_star), pd);
+            g_star = gather_param(params, offsetof(PairParams, g_star), pd);
+            hm_damping = gather_param(params, offsetof(PairParams, hm_damping), pd);
+            ratio_sqrt = gather_param(params, offsetof(PairParams, hm_stiffness_ratio_sqrt), pd);
+            friction = gather_param(params, offsetof(PairParams, friction), pd);
+            rolling_friction = gather_param(params, offsetof(PairParams, rolling_friction), pd);
+        }
+
+        // NormalSlot<HertzMindlin>::eval (6.1.1-6.1.2).
+        const D8 a = sqrt8(r_eff * overlap);
+        const D8 s_n = splat(2.0) * e_star * a;
+        const D8 s_t = splat(8.0) * g_star * a;
+        const D8 c_n = hm_damping * sqrt8(s_n * m_eff);
+        const D8 elastic = splat(2.0 / 3.0) * s_n * overlap;
+        const D8 c_t = c_n * ratio_sqrt;
+
+        // ContactLaw::apply.
+        const D8 overlap_rate = dot(contact_velocity, n);
+        const D8 f_n = elastic + c_n * (overlap_rate + normal_rate_correction);
+        const V8 v_t = contact_velocity - overlap_rate * n;
+        // 6.1.4 step 1: rotate the spring into the tangent plane, keep its length.
+        V8 xi = load_lanes(xi_all, lk);
+        const D8 xi_n = dot(xi, n);
+        const __mmask8 off_plane = not_equal(xi_n, splat(0.0));
+        if (off_plane) {
+            const V8 in_plane = xi - xi_n * n;
+            const D8 new2 = dot(in_plane, in_plane);
+            const __mmask8 rescale = off_plane & greater(new2, splat(0.0));
+            const D8 q = xi_n * xi_n / new2;
+            const __mmask8 series = less(q, splat(1e-5));
+            D8 factor = splat(1.0) + q * (splat(0.5) - splat(0.125) * q);
+            if (rescale & ~series) factor = select(~series, sqrt8(splat(1.0) + q), factor);
+            xi = select(off_plane, in_plane, xi);
+            xi = select(rescale, factor * xi, xi);
+        }
+        // Steps 2-4: advance, trial force, Coulomb limit on spring + damping.
+        xi = xi + dt * v_t;
+        const D8 f_limit = friction * positive_part(f_n);
+        V8 f_t = (-s_t) * xi - c_t * v_t;
+        const D8 ft2 = dot(f_t, f_t);
+        const __mmask8 slide = greater(ft2, f_limit * f_limit);
+        if (slide) {
+            const V8 capped = (f_limit / sqrt8(ft2)) * f_t;
+            f_t = select(slide, capped, f_t);
+            xi = select(slide, (splat(-1.0) / s_t) * (f_t + c_t * v_t), xi);
+        }
+        const V8 force_i = f_t - f_n * n;
+        const V8 n_x_ft = cross(n, f_t);
+        V8 torque_i = lever_i * n_x_ft;
+        V8 torque_j = lever_j * n_x_ft;
+        if constexpr (R == RollingLaw::Cdt) {
+            // 6.1.3 / 6.2.1: tau = -mu_r F_el+ R unit(omega).
+            const D8 f_roll = rolling_friction * positive_part(elastic);
+            torque_i = torque_i - (f_roll * r_i) * unit_above(w_i);
+            torque_j = torque_j - (f_roll * r_j) * unit_above(w_j);
+        }
+        ratio8 = _mm512_max_pd((overlap / min8(r_i, r_j)).v, ratio8);
+
+        // Into the particles and the history, lane by lane in list order.
+        alignas(64) double out[13][8];
+        const D8* parts[13] = {&force_i.x,  &force_i.y,  &force_i.z,  &torque_i.x, &torque_i.y,
+                               &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z, &xi.x,
+                               &xi.y,       &xi.z,       &overlap};
+        for (int c = 0; c < 13; ++c) _mm512_store_pd(out[c], parts[c]->v);
+        for (int L = 0; L < 8; ++L) {
+            const Vec3 f{out[0][L], out[1][L], out[2][L]};
+            force[li[L]] += f;
+            force[lj[L]] -= f;
+            torque[li[L]] += Vec3{out[3][L], out[4][L], out[5][L]};
+            torque[lj[L]] += Vec3{out[6][L], out[7][L], out[8][L]};
+            xi_all[lk[L]] = Vec3{out[9][L], out[10][L], out[11][L]};
+            C.overlap[lk[L]] = out[12][L];
+        }
+    }
+    alignas(64) double lanes[8];
+    _mm512_store_pd(lanes, ratio8);
+    for (double r : lanes) ratio = std::max(ratio, r);
+    return m_end;
+}
+
+// The candidate test of compact_touching for laws that act only in contact,
+// eight candidates at a time: the same tests, the same order of the
+// touching list, the same history reset (xi * 0 or xi * 1, as the scalar
+// pass) for the spring. Laws with extra state reset it lane by lane here.
+std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
+                                      std::uint32_t hi, std::uint32_t& count,
+                                      bool reset_normal_state, bool reset_rolling_state) {
+    const ParticleStore& P = ctx.particles;
+    const Vec3* x = P.position.data();
+    const double* rad = P.radius.data();
+    std::uint32_t* touching = C.touching.data();
+    double* xi = reinterpret_cast<double*>(C.xi.data());
+    const std::uint32_t k_end = lo + (hi - lo) / 8 * 8;
+    // Lane e of the three xi registers of a block holds component e % 3 of contact e / 3.
+    const __m512i spread0 = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2);
+    const __m512i spread1 = _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5);
+    const __m512i spread2 = _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    std::uint32_t n = count;
+    for (std::uint32_t k = lo; k < k_end; k += 8) {
+        const std::uint32_t* li = C.i.data() + k;
+        const std::uint32_t* lj = C.j.data() + k;
+        const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(li));
+        const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lj));
+        const V8 d = load_lanes(x, lj) - load_lanes(x, li);
+        const D8 rsum = gather(rad, i) + gather(rad, j);
+        const __mmask8 touch = less(dot(d, d), rsum * rsum);
+        // The touching candidates' indices, packed in order.
+        const __m256i ks = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(touching + n),
+                            _mm256_maskz_compress_epi32(touch, ks));
+        n += static_cast<std::uint32_t>(__builtin_popcount(touch));
+        _mm512_storeu_pd(C.overlap.data() + k, _mm512_setzero_pd());
+        const __m512d keep = _mm512_maskz_mov_pd(touch, _mm512_set1_pd(1.0));
+        double* xk = xi + 3 * static_cast<std::size_t>(k);
+        _mm512_storeu_pd(xk,
+                         _mm512_mul_pd(_mm512_loadu_pd(xk), _mm512_permutexvar_pd(spread0, keep)));
+        _mm512_storeu_pd(
+            xk + 8, _mm512_mul_pd(_mm512_loadu_pd(xk + 8), _mm512_permutexvar_pd(spread1, keep)));
+        _mm512_storeu_pd(
+            xk + 16, _mm512_mul_pd(_mm512_loadu_pd(xk + 16), _mm512_permutexvar_pd(spread2, keep)));
+        if (reset_normal_state || reset_rolling_state) {
+            for (int L = 0; L < 8; ++L) {
+                const double kept = (touch >> L) & 1 ? 1.0 : 0.0;
+                const std::uint32_t kk = k + static_cast<std::uint32_t>(L);
+                if (reset_normal_state) {
+                    NormalState& st = C.normal_state[kk - C.normal_state_base];
+                    st.a *= kept;
+                    st.b *= kept;
+                    st.c *= kept;
+                }
+                if (reset_rolling_state) C.rolling_spring[kk - C.rolling_base] *= kept;
+            }
+        }
+    }
+    count = n;
+    return k_end;
+}
+
+template std::uint32_t hertz_mindlin_law_pass_avx512<RollingLaw::None>(const KernelContext&,
+                                                                       PairContacts&, std::uint32_t,
+                                                                       std::uint32_t, Vec3*, Vec3*,
+                                                                       double&);
+template std::uint32_t hertz_mindlin_law_pass_avx512<RollingLaw::Cdt>(const KernelContext&,
+                                                                      PairContacts&, std::uint32_t,
+                                                                      std::uint32_t, Vec3*, Vec3*,
+                                                                      double&);
+
+#undef GRIST_AVX512
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
+
+}  // namespace grist
