@@ -76,6 +76,15 @@ inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
     return 1.4 * a * b / (a + b);
 }
 
+// The law passes with an AVX-512 version (pair_kernel_simd.cpp): Hertz-Mindlin
+// with no or CDT rolling resistance, the Mindlin tangential spring, no
+// cohesion. It gives the same bits as pair_law_pass.
+template <class Law>
+inline constexpr bool kHasSimdLawPass = Law::normal_law == NormalLaw::HertzMindlin &&
+                                        (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
+                                        Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive &&
+                                        !Law::adhesive;
+
 // compact_touching's candidate test over the whole blocks of 8 of [lo, hi),
 // AVX-512 (pair_kernel_simd.cpp), for laws acting only in contact: appends
 // to C.touching from `count` (updated) and returns where it stopped. The
@@ -118,6 +127,10 @@ std::uint32_t compact_touching(const KernelContext& ctx, PairContacts& C, std::u
             touch = norm2(x[j] - x[i]) < rsum * rsum;
         }
         touching[count] = k;
+        if constexpr (kHasSimdLawPass<Law>) {
+            C.touching_i[count] = i;
+            C.touching_j[count] = j;
+        }
         count += touch;
         C.overlap[k] = 0.0;
         const double keep = touch ? 1.0 : 0.0;
@@ -198,15 +211,6 @@ double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_
     }
     return ratio;
 }
-
-// The law passes with an AVX-512 version (pair_kernel_simd.cpp): Hertz-Mindlin
-// with no or CDT rolling resistance, the Mindlin tangential spring, no
-// cohesion. It gives the same bits as pair_law_pass.
-template <class Law>
-inline constexpr bool kHasSimdLawPass = Law::normal_law == NormalLaw::HertzMindlin &&
-                                        (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
-                                        Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive &&
-                                        !Law::adhesive;
 
 // Runs the AVX-512 law pass over the whole blocks of 8 of touching[m_lo,
 // m_hi) and returns where it stopped (m_lo + 8 floor((m_hi - m_lo) / 8));

@@ -53,6 +53,10 @@ struct PairContacts {
     std::vector<std::uint32_t> layer_touching;
     std::vector<double> overlap;           // > 0 in contact, else 0
     std::vector<std::uint32_t> touching;   // scratch of the force pass, one per pair
+    // The touching pairs' particles (touching_i[m] = i[touching[m]]), written
+    // with `touching` for the laws with an AVX-512 law pass, which then reads
+    // them in order instead of gathering them.
+    std::vector<std::uint32_t> touching_i, touching_j;
     std::vector<ContactAudit> audit;       // energy audit only (else empty), one per pair
 
     std::size_t size() const { return i.size(); }

@@ -172,15 +172,15 @@ std::uint32_t hertz_mindlin_law_pass_avx512(const KernelContext& ctx, PairContac
     const D8 dt = splat(ctx.history_dt);
     const std::uint32_t* touching = C.touching.data();
     Vec3* xi_all = C.xi.data();
-    const int* pair_i = reinterpret_cast<const int*>(C.i.data());
-    const int* pair_j = reinterpret_cast<const int*>(C.j.data());
     constexpr int kParamStride = static_cast<int>(sizeof(PairParams) / sizeof(double));
     __m512d ratio8 = _mm512_set1_pd(0.0);
     const std::uint32_t m_end = m_lo + (m_hi - m_lo) / 8 * 8;
     for (std::uint32_t m = m_lo; m < m_end; m += 8) {
         const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(touching + m));
-        const __m256i i = _mm256_i32gather_epi32(pair_i, k, 4);
-        const __m256i j = _mm256_i32gather_epi32(pair_j, k, 4);
+        const __m256i i =
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(C.touching_i.data() + m));
+        const __m256i j =
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(C.touching_j.data() + m));
         alignas(32) std::uint32_t li[8], lj[8], lk[8];
         _mm256_store_si256(reinterpret_cast<__m256i*>(li), i);
         _mm256_store_si256(reinterpret_cast<__m256i*>(lj), j);
@@ -335,6 +335,10 @@ std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C,
         const __m256i ks = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(touching + n),
                             _mm256_maskz_compress_epi32(touch, ks));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(C.touching_i.data() + n),
+                            _mm256_maskz_compress_epi32(touch, i));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(C.touching_j.data() + n),
+                            _mm256_maskz_compress_epi32(touch, j));
         n += static_cast<std::uint32_t>(__builtin_popcount(touch));
         _mm512_storeu_pd(C.overlap.data() + k, _mm512_setzero_pd());
         const __m512d keep = _mm512_maskz_mov_pd(touch, _mm512_set1_pd(1.0));

@@ -628,6 +628,8 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     pairs_.xi.assign(total, Vec3{});
     pairs_.overlap.assign(total, 0.0);
     pairs_.touching.resize(total);
+    pairs_.touching_i.resize(total);
+    pairs_.touching_j.resize(total);
 
     // Linear-spring constants depend only on the pair: computed here, once.
     const auto lin_lo = pairs_.law_begin[static_cast<int>(kFirstLinearLaw)];
