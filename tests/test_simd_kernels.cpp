@@ -74,6 +74,8 @@ RandomContacts random_contacts(std::uint32_t n, double rolling_friction, unsigne
         }
     C.overlap.assign(C.size(), 0.0);
     C.touching.assign(C.size(), 0);
+    C.touching_i.assign(C.size(), 0);
+    C.touching_j.assign(C.size(), 0);
     C.law_begin.fill(0);
     return rc;
 }
