@@ -23,7 +23,6 @@ struct KernelContext {
     const InteractionTable& table;
     const std::vector<Wall>& walls;
     double history_dt;  // dt of the tangential increment (0 = evaluate without advancing)
-    bool parallel;      // run the batch loops on the OpenMP team (System::min_parallel_particles)
     // Use the AVX-512 law passes where a law has one (pair_kernel_simd.cpp;
     // same bits as the scalar ones). True only if the CPU supports them.
     bool simd = false;
@@ -276,7 +275,8 @@ inline double wall_work(const Wall& wall, const Vec3& x, const ContactGeometry& 
                  dot(rolling_torque, wall.angular_velocity_now));
 }
 
-// Particle-wall batch [begin, end). The wall is rigid (R* = R_i, m* = m_i)
+// Particle-wall batch [begin, end), called by every thread of a team (or
+// outside any parallel region). The wall is rigid (R* = R_i, m* = m_i)
 // and moves with its prescribed velocity field.
 // Audit: as pair_range, plus the wall's work on the particle,
 // F . v_wall(contact point) dt + rolling torque . omega_wall dt.
@@ -288,7 +288,10 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
     const std::size_t nmat = ctx.table.material_count();
     const double dt = ctx.history_dt;
     double ratio = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : ratio) if (ctx.parallel)
+    // Orphaned: shares the batch among the enclosing team (compute_forces;
+    // dynamic, so a thread done with its pair layers early takes more) and
+    // returns this thread's largest ratio; no barrier at the end.
+#pragma omp for schedule(static) nowait
     for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t p = W.particle[k];
         const Wall& wall = ctx.walls[W.wall[k]];
@@ -344,7 +347,8 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
     const std::size_t nmat = ctx.table.material_count();
     const double dt = ctx.history_dt;
     double ratio = 0.0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(max : ratio) if (ctx.parallel)
+    // Orphaned, as wall_batch.
+#pragma omp for schedule(dynamic, 64) nowait
     for (std::uint32_t grp = begin; grp < end; ++grp) {
         const std::uint32_t p = M.particle[grp];
         const Wall& wall = ctx.walls[M.wall[grp]];

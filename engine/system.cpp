@@ -614,7 +614,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     pairs_.layer_begin = group_count;
     pairs_.layers = layers;
     pairs_.layer_touching.assign(group_count.size() - 1, 0);
-    layer_owner_.assign(layers, 0);
+    layer_owner_.assign(static_cast<std::size_t>(kLawCount) * layers, 0);
     for (int l = 0; l <= kLawCount; ++l) pairs_.law_begin[l] = group_count[static_cast<std::size_t>(l) * layers];
     {
         std::vector<std::uint32_t> order(total);
@@ -827,8 +827,7 @@ void System::build_mesh_contacts() {
 }
 
 void System::compute_forces(double history_dt, bool forces_preset, bool defer_wall_gather) {
-    const KernelContext ctx{particles, table, walls, history_dt, parallel_,
-                            simd_kernels && simd_kernels_supported()};
+    const KernelContext ctx{particles, table, walls, history_dt, simd_kernels && simd_kernels_supported()};
     const bool audit = energy_audit;
     if (audit) {
         pairs_.audit.resize(pairs_.size());
@@ -855,17 +854,19 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
     // bitwise-identical results.
     PairContacts& C = pairs_;
     const int layers = static_cast<int>(C.layers);
-    double ratio = 0.0;
+    // Cost of a layer: every candidate is tested, the touching ones (as
+    // counted by the previous pass) also run the law, which costs about
+    // kLawCostPerCandidate tests. The estimate only decides which thread
+    // runs a layer, never what the layer computes.
+    constexpr std::uint64_t kLawCostPerCandidate = 6;
+    const std::uint64_t nt = static_cast<std::uint64_t>(omp_get_max_threads());
+    int last_law = -1;
     for (int l = 0; l < kLawCount; ++l) {
         if (C.law_begin[l] == C.law_begin[l + 1]) continue;
-        const LawId law = static_cast<LawId>(l);
+        last_law = l;
         const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
-        std::uint32_t* touching = C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
-        // Cost of a layer: every candidate is tested, the touching ones (as
-        // counted by the previous pass) also run the law, which costs about
-        // kLawCostPerCandidate tests. The estimate only decides which thread
-        // runs a layer, never what the layer computes.
-        constexpr std::uint64_t kLawCostPerCandidate = 6;
+        const std::uint32_t* touching = C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
+        int* owner = layer_owner_.data() + static_cast<std::size_t>(l) * C.layers;
         auto cost = [&](int layer) {
             return std::uint64_t{begin[layer + 1] - begin[layer]} + kLawCostPerCandidate * touching[layer];
         };
@@ -873,48 +874,63 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
             // Each thread takes a contiguous run of this phase's layers holding
             // about its share of the cost: balanced, and each thread keeps
             // roughly the slab of particles its static integration loops touch,
-            // so the data stays in that core's cache.
-            // The owners are fixed before the threads start (the pass below
-            // overwrites the touching counts the costs read).
-            const std::uint64_t nt = static_cast<std::uint64_t>(omp_get_max_threads());
+            // so the data stays in that core's cache. All owners are fixed
+            // before the threads start: a phase's pass overwrites only its own
+            // layers' touching counts. (Work stealing between the runs was
+            // tried and was slower: performance.md.)
             std::uint64_t phase_cost = 0;
             for (int layer = phase; layer < layers; layer += 2) phase_cost += cost(layer);
             std::uint64_t before = 0;
             for (int layer = phase; layer < layers; layer += 2) {
                 const std::uint64_t size = cost(layer);
                 // The layer goes to the thread whose share holds its middle.
-                layer_owner_[static_cast<std::size_t>(layer)] =
-                    static_cast<int>(std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
+                owner[layer] = static_cast<int>(std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
                 before += size;
-            }
-#pragma omp parallel reduction(max : ratio) if (parallel_)
-            {
-                const int team = omp_get_num_threads();
-                const int tid = omp_get_thread_num();
-                for (int layer = phase; layer < layers; layer += 2) {
-                    if (layer_owner_[static_cast<std::size_t>(layer)] % team != tid ||
-                        begin[layer + 1] == begin[layer])
-                        continue;
-                    const RangeResult r = dispatch_pair_range(
-                        law, ctx, pairs_, begin[layer], begin[layer + 1], force, torque, audit);
-                    ratio = std::max(ratio, r.overlap_ratio);
-                    touching[layer] = r.touching;
-                }
             }
         }
     }
-    // Wall contacts: results into slots, then each particle adds its own in
-    // slot order.
-    for (int l = 0; l < kLawCount; ++l)
-        if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
-            ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
-                                                        wall_contacts_.law_begin[l],
-                                                        wall_contacts_.law_begin[l + 1], audit));
-    for (int l = 0; l < kLawCount; ++l)
-        if (mesh_contacts_.law_begin[l] < mesh_contacts_.law_begin[l + 1])
-            ratio = std::max(ratio, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
-                                                        mesh_contacts_.law_begin[l],
-                                                        mesh_contacts_.law_begin[l + 1], audit));
+    // One parallel region for all the contacts of the step (a fork and a
+    // join instead of one per phase and batch): the pair phases with a
+    // barrier after each but the last, then the wall and mesh batches, which
+    // write only their own slots and so need no barrier before them.
+    double ratio = 0.0;
+#pragma omp parallel reduction(max : ratio) if (parallel_)
+    {
+        const int team = omp_get_num_threads();
+        const int tid = omp_get_thread_num();
+        for (int l = 0; l <= last_law; ++l) {
+            if (C.law_begin[l] == C.law_begin[l + 1]) continue;
+            const LawId law = static_cast<LawId>(l);
+            const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
+            std::uint32_t* touching = C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
+            const int* owner = layer_owner_.data() + static_cast<std::size_t>(l) * C.layers;
+            for (int phase = 0; phase < 2; ++phase) {
+                for (int layer = phase; layer < layers; layer += 2) {
+                    if (owner[layer] % team != tid || begin[layer + 1] == begin[layer]) continue;
+                    const RangeResult r = dispatch_pair_range(law, ctx, pairs_, begin[layer], begin[layer + 1],
+                                                              force, torque, audit);
+                    ratio = std::max(ratio, r.overlap_ratio);
+                    touching[layer] = r.touching;
+                }
+                if (phase == 0 || l != last_law) {
+#pragma omp barrier
+                }
+            }
+        }
+        // Wall contacts: results into slots (each batch's iterations shared
+        // among the team, no barrier between batches), then each particle
+        // adds its own in slot order.
+        for (int l = 0; l < kLawCount; ++l)
+            if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
+                ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
+                                                            wall_contacts_.law_begin[l],
+                                                            wall_contacts_.law_begin[l + 1], audit));
+        for (int l = 0; l < kLawCount; ++l)
+            if (mesh_contacts_.law_begin[l] < mesh_contacts_.law_begin[l + 1])
+                ratio = std::max(ratio, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
+                                                            mesh_contacts_.law_begin[l],
+                                                            mesh_contacts_.law_begin[l + 1], audit));
+    }
     if (!defer_wall_gather) {
 #pragma omp parallel for schedule(static) if (parallel_)
         for (std::size_t p = 0; p < n; ++p) gather_wall_terms(p, force[p], torque[p]);
@@ -935,7 +951,7 @@ void System::accumulate_wall_loads(double load_dt) {
     const std::size_t nw = walls.size();
     const std::size_t chunks = (W.size() + kChunk - 1) / kChunk;
     wall_load_chunks_.assign(2 * nw * chunks, Vec3{});
-#pragma omp parallel for schedule(static) if (parallel_)
+#pragma omp parallel for schedule(static) if (parallel_ && chunks > 1)
     for (std::size_t c = 0; c < chunks; ++c) {
         Vec3* part = wall_load_chunks_.data() + 2 * nw * c;
         const std::size_t end = std::min(W.size(), (c + 1) * kChunk);

@@ -166,12 +166,12 @@ private:
     double domain_reach() const;
 
     PairContacts pairs_;
-    std::array<int, 3> grid_axes_{0, 1, 2};
-    std::vector<int> layer_owner_;
+    std::array<int, 3> grid_axes_{0, 1, 2};  // cell numbering: fastest .. slowest axis
+    std::vector<int> layer_owner_;  // compute_forces: (law, layer) -> thread
     std::vector<Vec3> wall_load_chunks_;  // scratch of accumulate_wall_loads
     bool any_wear_ = false;               // some wall has wear (set by initialize)
     bool any_deform_ = false;             // some wall's wear deforms its mesh
-    bool parallel_ = false;  // at least min_parallel_particles at the last rebuild  // scratch: thread of each layer in the current phase  // cell numbering: fastest .. slowest axis
+    bool parallel_ = false;  // at least min_parallel_particles at the last rebuild
     WallContacts wall_contacts_;
     MeshContacts mesh_contacts_;
     std::vector<Vec3> reference_position_;  // positions at the last rebuild

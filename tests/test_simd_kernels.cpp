@@ -90,8 +90,8 @@ void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
     ASSERT_GT(pairs, 200u);
     std::vector<Vec3> f_scalar(n), t_scalar(n), f_simd(n), t_simd(n);
     const std::vector<Wall> walls;
-    const KernelContext ctx_scalar{scalar.particles, scalar.table, walls, 1e-5, false, false};
-    const KernelContext ctx_simd{simd.particles, simd.table, walls, 1e-5, false, true};
+    const KernelContext ctx_scalar{scalar.particles, scalar.table, walls, 1e-5, false};
+    const KernelContext ctx_simd{simd.particles, simd.table, walls, 1e-5, true};
     // Three ranges: one not a multiple of 8 at either end, two steps in a row
     // (the second starts from the first one's history).
     const std::uint32_t cuts[] = {0, 5, pairs / 2 + 3, pairs};
