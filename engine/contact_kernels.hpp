@@ -76,10 +76,11 @@ inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
 }
 
 // The law passes with an AVX-512 version (pair_kernel_simd.cpp): Hertz-Mindlin
-// with no or CDT rolling resistance, the Mindlin tangential spring, no
-// cohesion. It gives the same bits as pair_law_pass.
+// or the linear spring, with no or CDT rolling resistance, the Mindlin
+// tangential spring, no cohesion. It gives the same bits as pair_law_pass.
 template <class Law>
-inline constexpr bool kHasSimdLawPass = Law::normal_law == NormalLaw::HertzMindlin &&
+inline constexpr bool kHasSimdLawPass = (Law::normal_law == NormalLaw::HertzMindlin ||
+                                         Law::normal_law == NormalLaw::LinearSpring) &&
                                         (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
                                         Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive &&
                                         !Law::adhesive;
@@ -215,9 +216,9 @@ double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_
 // m_hi) and returns where it stopped (m_lo + 8 floor((m_hi - m_lo) / 8));
 // `ratio` takes the largest delta / R_min seen. Only for kHasSimdLawPass laws
 // and when simd_kernels_supported().
-template <RollingLaw R>
-std::uint32_t hertz_mindlin_law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
-                                            std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio);
+template <NormalLaw N, RollingLaw R>
+std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo, std::uint32_t m_hi,
+                              Vec3* force, Vec3* torque, double& ratio);
 
 // Audit = true (energy audit on, energy_audit.hpp) also writes each
 // contact's energy terms to the list's `audit` array (sized by the caller);
@@ -229,7 +230,8 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
     double ratio = 0.0;
     std::uint32_t m = lo;
     if constexpr (!Audit && kHasSimdLawPass<Law>)
-        if (ctx.simd) m = hertz_mindlin_law_pass_avx512<Law::rolling_law>(ctx, C, lo, count, force, torque, ratio);
+        if (ctx.simd)
+            m = law_pass_avx512<Law::normal_law, Law::rolling_law>(ctx, C, lo, count, force, torque, ratio);
     ratio = std::max(ratio, pair_law_pass<Law, Audit>(ctx, C, m, count, force, torque));
     return {ratio, count - lo};
 }

@@ -1,5 +1,5 @@
-// The Hertz-Mindlin particle-pair law pass, eight contacts per AVX-512
-// instruction. The scalar pass (pair_law_pass) is bound by the latency of one
+// The Hertz-Mindlin and linear-spring particle-pair law passes, eight
+// contacts per AVX-512 instruction. The scalar pass (pair_law_pass) is bound by the latency of one
 // contact's chain of square roots and divisions; eight independent contacts
 // in the lanes of one register hide it. The lanes repeat the scalar
 // operations one for one (same order, no fused multiply-add, the scalar
@@ -159,12 +159,13 @@ static_assert(sizeof(PairParams) % sizeof(double) == 0, "PairParams is gathered 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is gathered as three doubles");
 
 // The scalar operations of pair_law_pass + ContactLaw::apply for
-// NormalSlot<HertzMindlin> and the Mindlin tangential spring (6.1.1-6.1.4),
-// with CDT (6.1.3) for R == Cdt; see there for the formulas and their sources.
-template <RollingLaw R>
-std::uint32_t hertz_mindlin_law_pass_avx512(const KernelContext& ctx, PairContacts& C,
-                                            std::uint32_t m_lo, std::uint32_t m_hi, Vec3* force,
-                                            Vec3* torque, double& ratio) {
+// NormalSlot<HertzMindlin> (6.1.1-6.1.2) or NormalSlot<LinearSpring> (6.11)
+// and the Mindlin tangential spring (6.1.4), with CDT (6.1.3) for
+// R == Cdt; see there for the formulas and their sources.
+template <NormalLaw N, RollingLaw R>
+std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
+                              std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio) {
+    static_assert(N == NormalLaw::HertzMindlin || N == NormalLaw::LinearSpring);
     static_assert(R == RollingLaw::None || R == RollingLaw::Cdt);
     const auto [x, v, w, hk, rad, mass, mat] = pair_kernel_fields(ctx.particles);
     const PairParams* params = ctx.table.data();
@@ -201,9 +202,6 @@ std::uint32_t hertz_mindlin_law_pass_avx512(const KernelContext& ctx, PairContac
         const V8 contact_velocity = (load_lanes(v, li) + lever_i * cross(w_i, n)) -
                                     (load_lanes(v, lj) - lever_j * cross(w_j, n));
         const D8 normal_rate_correction = dot(load_lanes(hk, li) - load_lanes(hk, lj), n);
-        const D8 r_eff = r_i * r_j / rsum;
-        const D8 m_i = gather(mass, i), m_j = gather(mass, j);
-        const D8 m_eff = m_i * m_j / (m_i + m_j);
 
         // The pair's parameters: one broadcast when the eight share a
         // material pair (the usual case), else gathered.
@@ -232,13 +230,33 @@ std::uint32_t hertz_mindlin_law_pass_avx512(const KernelContext& ctx, PairContac
             rolling_friction = gather_param(params, offsetof(PairParams, rolling_friction), pd);
         }
 
-        // NormalSlot<HertzMindlin>::eval (6.1.1-6.1.2).
-        const D8 a = sqrt8(r_eff * overlap);
-        const D8 s_n = splat(2.0) * e_star * a;
-        const D8 s_t = splat(8.0) * g_star * a;
-        const D8 c_n = hm_damping * sqrt8(s_n * m_eff);
-        const D8 elastic = splat(2.0 / 3.0) * s_n * overlap;
-        const D8 c_t = c_n * ratio_sqrt;
+        D8 elastic, c_n, s_t, c_t;
+        if constexpr (N == NormalLaw::HertzMindlin) {
+            // NormalSlot<HertzMindlin>::eval (6.1.1-6.1.2).
+            const D8 r_eff = r_i * r_j / rsum;
+            const D8 m_i = gather(mass, i), m_j = gather(mass, j);
+            const D8 m_eff = m_i * m_j / (m_i + m_j);
+            const D8 a = sqrt8(r_eff * overlap);
+            const D8 s_n = splat(2.0) * e_star * a;
+            s_t = splat(8.0) * g_star * a;
+            c_n = hm_damping * sqrt8(s_n * m_eff);
+            elastic = splat(2.0 / 3.0) * s_n * overlap;
+            c_t = c_n * ratio_sqrt;
+        } else {
+            // NormalSlot<LinearSpring>::eval (6.11): the pair's k and c, fixed
+            // when it entered the list (PairContacts::lin).
+            const __m256i lin2 = _mm256_slli_epi32(
+                _mm256_sub_epi32(k, _mm256_set1_epi32(static_cast<int>(C.linear_base))), 1);
+            const double* lin = reinterpret_cast<const double*>(C.lin.data());
+            const D8 stiffness =
+                gather(lin + offsetof(LinearCoefficients, stiffness) / sizeof(double), lin2);
+            const D8 damping =
+                gather(lin + offsetof(LinearCoefficients, damping) / sizeof(double), lin2);
+            elastic = stiffness * overlap;
+            c_n = damping;
+            s_t = stiffness;
+            c_t = damping;
+        }
 
         // ContactLaw::apply.
         const D8 overlap_rate = dot(contact_velocity, n);
@@ -367,14 +385,14 @@ std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C,
     return k_end;
 }
 
-template std::uint32_t hertz_mindlin_law_pass_avx512<RollingLaw::None>(const KernelContext&,
-                                                                       PairContacts&, std::uint32_t,
-                                                                       std::uint32_t, Vec3*, Vec3*,
-                                                                       double&);
-template std::uint32_t hertz_mindlin_law_pass_avx512<RollingLaw::Cdt>(const KernelContext&,
-                                                                      PairContacts&, std::uint32_t,
-                                                                      std::uint32_t, Vec3*, Vec3*,
-                                                                      double&);
+#define GRIST_LAW_PASS(N, R)                      \
+    template std::uint32_t law_pass_avx512<N, R>( \
+        const KernelContext&, PairContacts&, std::uint32_t, std::uint32_t, Vec3*, Vec3*, double&);
+GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::None)
+GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::Cdt)
+GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::None)
+GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::Cdt)
+#undef GRIST_LAW_PASS
 
 #undef GRIST_AVX512
 #pragma GCC diagnostic pop

@@ -33,7 +33,8 @@ struct RandomContacts {
 
 // n particles of two materials scattered so that about half the candidate
 // pairs touch; every pair within reach is a candidate.
-RandomContacts random_contacts(std::uint32_t n, double rolling_friction, unsigned seed) {
+RandomContacts random_contacts(std::uint32_t n, NormalLaw normal, double rolling_friction,
+                               unsigned seed) {
     RandomContacts rc;
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -42,6 +43,7 @@ RandomContacts random_contacts(std::uint32_t n, double rolling_friction, unsigne
     d.restitution = 0.4;
     d.friction = 0.3;
     d.rolling_friction = rolling_friction;
+    d.normal = normal;
     std::vector<InteractionDef> defs(4, d);
     defs[1].friction = defs[2].friction = 0.6;  // a-b pairs differ from a-a and b-b
     rc.table = InteractionTable(mats, defs);
@@ -72,6 +74,15 @@ RandomContacts random_contacts(std::uint32_t n, double rolling_friction, unsigne
             const double size = std::vector<double>{0.0, 1e-7, 1e-6, 1e-5, 1e-4}[C.i.size() % 5];
             C.xi.push_back(size * Vec3{u(rng), u(rng), u(rng)});
         }
+    if (normal == NormalLaw::LinearSpring)  // the per-pair k and c, as System::build_pairs
+        for (std::size_t k = 0; k < C.size(); ++k) {
+            const ParticleStore& P = rc.particles;
+            const std::uint32_t i = C.i[k], j = C.j[k];
+            const double r_eff = P.radius[i] * P.radius[j] / (P.radius[i] + P.radius[j]);
+            const double m_eff = P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]);
+            C.lin.push_back(
+                linear_coefficients(rc.table.get(P.material[i], P.material[j]), r_eff, m_eff));
+        }
     C.overlap.assign(C.size(), 0.0);
     C.touching.assign(C.size(), 0);
     C.touching_i.assign(C.size(), 0);
@@ -83,7 +94,7 @@ RandomContacts random_contacts(std::uint32_t n, double rolling_friction, unsigne
 template <class Law>
 void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
     ASSERT_TRUE(kHasSimdLawPass<Law>);
-    RandomContacts scalar = random_contacts(700, rolling_friction, seed);
+    RandomContacts scalar = random_contacts(700, Law::normal_law, rolling_friction, seed);
     RandomContacts simd = scalar;
     const std::size_t n = scalar.particles.size();
     const std::uint32_t pairs = static_cast<std::uint32_t>(scalar.pairs.size());
@@ -127,6 +138,8 @@ void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
 
 using HertzMindlinPlain = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>;
 using HertzMindlinCdt = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
+using LinearPlain = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
+using LinearCdt = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
 
 TEST(SimdKernels, HertzMindlinEqualsScalarBitwise) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
@@ -138,15 +151,26 @@ TEST(SimdKernels, HertzMindlinCdtEqualsScalarBitwise) {
     for (unsigned seed : {4u, 5u}) expect_simd_equals_scalar<HertzMindlinCdt>(0.05, seed);
 }
 
+TEST(SimdKernels, LinearSpringEqualsScalarBitwise) {
+    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
+    for (unsigned seed : {6u, 7u}) expect_simd_equals_scalar<LinearPlain>(0.0, seed);
+}
+
+TEST(SimdKernels, LinearSpringCdtEqualsScalarBitwise) {
+    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
+    for (unsigned seed : {8u, 9u}) expect_simd_equals_scalar<LinearCdt>(0.05, seed);
+}
+
 // A whole run: a polydisperse bed of two materials falling into a box under
 // gravity, 400 steps; the particles' final state with and without the
-// AVX-512 kernels, on 1 and 2 threads.
-std::vector<double> run_bed(bool simd, int threads) {
+// AVX-512 kernels, on 1 and 2 threads, for Hertz-Mindlin and the linear spring.
+std::vector<double> run_bed(bool simd, int threads, NormalLaw normal = NormalLaw::HertzMindlin) {
     const std::vector<Material> mats = {{"a", 2500.0, 5e6, 0.45}, {"b", 7800.0, 2e7, 0.3}};
     InteractionDef d;
     d.restitution = 0.3;
     d.friction = 0.5;
     d.rolling_friction = 0.02;
+    d.normal = normal;
     System s = testing::make_system(mats, d, 2e-5, 2e-4);
     s.gravity = Vec3{0, 0, -9.81};
     s.simd_kernels = simd;
@@ -182,12 +206,16 @@ std::vector<double> run_bed(bool simd, int threads) {
 
 TEST(SimdKernels, WholeRunSameBitsWithAndWithoutSimdOnOneAndTwoThreads) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    const std::vector<double> reference = run_bed(false, 1);
-    for (auto [simd, threads] : {std::pair{true, 1}, std::pair{true, 2}, std::pair{false, 2}}) {
-        const std::vector<double> other = run_bed(simd, threads);
-        ASSERT_EQ(reference.size(), other.size());
-        EXPECT_EQ(std::memcmp(reference.data(), other.data(), reference.size() * sizeof(double)), 0)
-            << "simd " << simd << ", " << threads << " threads";
+    for (NormalLaw normal : {NormalLaw::HertzMindlin, NormalLaw::LinearSpring}) {
+        const std::vector<double> reference = run_bed(false, 1, normal);
+        for (auto [simd, threads] : {std::pair{true, 1}, std::pair{true, 2}, std::pair{false, 2}}) {
+            const std::vector<double> other = run_bed(simd, threads, normal);
+            ASSERT_EQ(reference.size(), other.size());
+            EXPECT_EQ(
+                std::memcmp(reference.data(), other.data(), reference.size() * sizeof(double)), 0)
+                << "law " << static_cast<int>(normal) << ", simd " << simd << ", " << threads
+                << " threads";
+        }
     }
     omp_set_num_threads(omp_get_num_procs());
 }
