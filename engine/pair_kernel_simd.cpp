@@ -1,14 +1,12 @@
-// The Hertz-Mindlin and linear-spring particle-pair law passes, eight
-// contacts per AVX-512 instruction. The scalar pass (pair_law_pass) is bound by the latency of one
-// contact's chain of square roots and divisions; eight independent contacts
-// in the lanes of one register hide it. The lanes repeat the scalar
-// operations one for one (same order, no fused multiply-add, the scalar
-// branches as lane masks), so the results are the same bits as the scalar
-// pass (tests/test_simd_kernels.cpp): the choice never changes a result.
-// The forces are added to the particles lane by lane in list order, as the
-// scalar pass does. Compiled for AVX-512 by function attribute only, so the
-// rest of the program stays generic x86-64; simd_kernels_supported() checks
-// the CPU at run time.
+// The Hertz-Mindlin, linear-spring and hysteretic-spring particle-pair law
+// passes, eight contacts per AVX-512 instruction. The scalar pass (pair_law_pass) is bound by the
+// latency of one contact's chain of square roots and divisions; eight independent contacts in the
+// lanes of one register hide it. The lanes repeat the scalar operations one for one (same order, no
+// fused multiply-add, the scalar branches as lane masks), so the results are the same bits as the
+// scalar pass (tests/test_simd_kernels.cpp): the choice never changes a result. The forces are
+// added to the particles lane by lane in list order, as the scalar pass does. Compiled for AVX-512
+// by function attribute only, so the rest of the program stays generic x86-64;
+// simd_kernels_supported() checks the CPU at run time.
 #include <immintrin.h>
 
 #include <cstddef>
@@ -157,15 +155,18 @@ GRIST_AVX512 V8 unit_above(const V8& w) {
 
 static_assert(sizeof(PairParams) % sizeof(double) == 0, "PairParams is gathered in doubles");
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is gathered as three doubles");
+static_assert(sizeof(NormalState) == 3 * sizeof(double), "NormalState is gathered as three doubles");
 
 // The scalar operations of pair_law_pass + ContactLaw::apply for
-// NormalSlot<HertzMindlin> (6.1.1-6.1.2) or NormalSlot<LinearSpring> (6.11)
-// and the Mindlin tangential spring (6.1.4), with CDT (6.1.3) for
+// NormalSlot<HertzMindlin> (6.1.1-6.1.2), NormalSlot<LinearSpring> (6.11)
+// or NormalSlot<HystereticSpring> (6.9) and the Mindlin tangential spring
+// (6.1.4), with CDT (6.1.3) for
 // R == Cdt; see there for the formulas and their sources.
 template <NormalLaw N, RollingLaw R>
 std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
                               std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio) {
-    static_assert(N == NormalLaw::HertzMindlin || N == NormalLaw::LinearSpring);
+    static_assert(N == NormalLaw::HertzMindlin || N == NormalLaw::LinearSpring ||
+                  N == NormalLaw::HystereticSpring);
     static_assert(R == RollingLaw::None || R == RollingLaw::Cdt);
     const auto [x, v, w, hk, rad, mass, mat] = pair_kernel_fields(ctx.particles);
     const PairParams* params = ctx.table.data();
@@ -209,30 +210,27 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
         for (int L = 0; L < 8; ++L) pidx[L] = static_cast<int>(mat[li[L]] * nmat + mat[lj[L]]);
         bool one_pair = true;
         for (int L = 1; L < 8; ++L) one_pair &= pidx[L] == pidx[0];
-        D8 e_star, g_star, hm_damping, ratio_sqrt, friction, rolling_friction;
-        if (one_pair) {
-            const PairParams& pp = params[pidx[0]];
-            e_star = splat(pp.e_star);
-            g_star = splat(pp.g_star);
-            hm_damping = splat(pp.hm_damping);
-            ratio_sqrt = splat(pp.hm_stiffness_ratio_sqrt);
-            friction = splat(pp.friction);
-            rolling_friction = splat(pp.rolling_friction);
-        } else {
-            const __m256i pd =
-                _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(pidx)),
-                                   _mm256_set1_epi32(kParamStride));
-            e_star = gather_param(params, offsetof(PairParams, e_star), pd);
-            g_star = gather_param(params, offsetof(PairParams, g_star), pd);
-            hm_damping = gather_param(params, offsetof(PairParams, hm_damping), pd);
-            ratio_sqrt = gather_param(params, offsetof(PairParams, hm_stiffness_ratio_sqrt), pd);
-            friction = gather_param(params, offsetof(PairParams, friction), pd);
-            rolling_friction = gather_param(params, offsetof(PairParams, rolling_friction), pd);
-        }
+        const __m256i pd =
+            _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(pidx)),
+                               _mm256_set1_epi32(kParamStride));
+        auto param = [&](std::size_t offset) {
+            return one_pair ? splat(*reinterpret_cast<const double*>(
+                                  reinterpret_cast<const char*>(&params[pidx[0]]) + offset))
+                            : gather_param(params, offset, pd);
+        };
+        const D8 friction = param(offsetof(PairParams, friction));
+        [[maybe_unused]] D8 rolling_friction;
+        if constexpr (R == RollingLaw::Cdt)
+            rolling_friction = param(offsetof(PairParams, rolling_friction));
 
         D8 elastic, c_n, s_t, c_t;
+        [[maybe_unused]] D8 delta0;  // hysteretic spring: the residual overlap, updated
         if constexpr (N == NormalLaw::HertzMindlin) {
             // NormalSlot<HertzMindlin>::eval (6.1.1-6.1.2).
+            const D8 e_star = param(offsetof(PairParams, e_star));
+            const D8 g_star = param(offsetof(PairParams, g_star));
+            const D8 hm_damping = param(offsetof(PairParams, hm_damping));
+            const D8 ratio_sqrt = param(offsetof(PairParams, hm_stiffness_ratio_sqrt));
             const D8 r_eff = r_i * r_j / rsum;
             const D8 m_i = gather(mass, i), m_j = gather(mass, j);
             const D8 m_eff = m_i * m_j / (m_i + m_j);
@@ -242,6 +240,32 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
             c_n = hm_damping * sqrt8(s_n * m_eff);
             elastic = splat(2.0 / 3.0) * s_n * overlap;
             c_t = c_n * ratio_sqrt;
+        } else if constexpr (N == NormalLaw::HystereticSpring) {
+            // NormalSlot<HystereticSpring>::eval (6.9), its three branches as masks.
+            const D8 r_eff = r_i * r_j / rsum;
+            const D8 m_i = gather(mass, i), m_j = gather(mass, j);
+            const D8 m_eff = m_i * m_j / (m_i + m_j);
+            const D8 k2_ratio = param(offsetof(PairParams, hyst_k2_ratio));
+            const D8 k1 = param(offsetof(PairParams, hyst_k1_per_radius)) * r_eff;
+            const D8 k2 = k2_ratio * k1;
+            const __m256i state3 = _mm256_mullo_epi32(
+                _mm256_sub_epi32(k, _mm256_set1_epi32(static_cast<int>(C.normal_state_base))),
+                _mm256_set1_epi32(3));
+            const D8 delta0_old = gather(reinterpret_cast<const double*>(C.normal_state.data()) +
+                                             offsetof(NormalState, a) / sizeof(double),
+                                         state3);
+            const D8 delta = overlap;
+            const __mmask8 loading = less(k1 * delta, k2 * (delta - delta0_old));
+            const __mmask8 unloading = ~loading & greater(delta, delta0_old);
+            elastic = select(loading, k1 * delta,
+                             select(unloading, k2 * (delta - delta0_old), splat(0.0)));
+            delta0 = select(loading, delta * (splat(1.0) - splat(1.0) / k2_ratio),
+                            select(unloading, delta0_old, delta));
+            const D8 k_n = select(loading, k1, select(unloading, k2, splat(0.0)));
+            const D8 k_t = param(offsetof(PairParams, hyst_tangential_factor)) * k1;
+            c_n = param(offsetof(PairParams, hyst_damping)) * sqrt8(m_eff * k_n);
+            s_t = k_t;
+            c_t = param(offsetof(PairParams, linear_damping)) * sqrt8(m_eff * k_t);
         } else {
             // NormalSlot<LinearSpring>::eval (6.11): the pair's k and c, fixed
             // when it entered the list (PairContacts::lin).
@@ -301,11 +325,12 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
         ratio8 = _mm512_max_pd((overlap / min8(r_i, r_j)).v, ratio8);
 
         // Into the particles and the history, lane by lane in list order.
-        alignas(64) double out[13][8];
-        const D8* parts[13] = {&force_i.x,  &force_i.y,  &force_i.z,  &torque_i.x, &torque_i.y,
+        alignas(64) double out[14][8];
+        const D8* parts[14] = {&force_i.x,  &force_i.y,  &force_i.z,  &torque_i.x, &torque_i.y,
                                &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z, &xi.x,
-                               &xi.y,       &xi.z,       &overlap};
-        for (int c = 0; c < 13; ++c) _mm512_store_pd(out[c], parts[c]->v);
+                               &xi.y,       &xi.z,       &overlap,    &delta0};
+        constexpr int kParts = N == NormalLaw::HystereticSpring ? 14 : 13;
+        for (int c = 0; c < kParts; ++c) _mm512_store_pd(out[c], parts[c]->v);
         for (int L = 0; L < 8; ++L) {
             const Vec3 f{out[0][L], out[1][L], out[2][L]};
             force[li[L]] += f;
@@ -314,6 +339,8 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
             torque[lj[L]] += Vec3{out[6][L], out[7][L], out[8][L]};
             xi_all[lk[L]] = Vec3{out[9][L], out[10][L], out[11][L]};
             C.overlap[lk[L]] = out[12][L];
+            if constexpr (N == NormalLaw::HystereticSpring)
+                C.normal_state[lk[L] - C.normal_state_base].a = out[13][L];
         }
     }
     alignas(64) double lanes[8];
@@ -392,6 +419,8 @@ GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::Cdt)
+GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::None)
+GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::Cdt)
 #undef GRIST_LAW_PASS
 
 #undef GRIST_AVX512

@@ -83,6 +83,11 @@ RandomContacts random_contacts(std::uint32_t n, NormalLaw normal, double rolling
             C.lin.push_back(
                 linear_coefficients(rc.table.get(P.material[i], P.material[j]), r_eff, m_eff));
         }
+    if (normal ==
+        NormalLaw::HystereticSpring)  // residual overlaps: loading, unloading and unloaded contacts
+        for (std::size_t k = 0; k < C.size(); ++k)
+            C.normal_state.push_back(NormalState{
+                std::vector<double>{0.0, 2e-5, 1e-4, 1e-3}[k % 4] * (1.0 + u(rng)), 0.0, 0.0});
     C.overlap.assign(C.size(), 0.0);
     C.touching.assign(C.size(), 0);
     C.touching_i.assign(C.size(), 0);
@@ -124,6 +129,10 @@ void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
         ASSERT_TRUE(same_bits(scalar.pairs.xi[k], simd.pairs.xi[k])) << "history of pair " << k;
         ASSERT_TRUE(same_bits(scalar.pairs.overlap[k], simd.pairs.overlap[k]))
             << "overlap of pair " << k;
+        if (!scalar.pairs.normal_state.empty()) {
+            ASSERT_TRUE(same_bits(scalar.pairs.normal_state[k].a, simd.pairs.normal_state[k].a))
+                << "state of pair " << k;
+        }
         // A sliding contact's spring sits on the Coulomb limit: mu |F_n| / S_t.
         if (scalar.pairs.overlap[k] > 0.0 && norm2(scalar.pairs.xi[k]) > 1e-10) ++sliding;
     }
@@ -140,6 +149,8 @@ using HertzMindlinPlain = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>;
 using HertzMindlinCdt = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
 using LinearPlain = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
 using LinearCdt = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
+using HystereticPlain = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::None>;
+using HystereticCdt = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::Cdt>;
 
 TEST(SimdKernels, HertzMindlinEqualsScalarBitwise) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
@@ -161,9 +172,16 @@ TEST(SimdKernels, LinearSpringCdtEqualsScalarBitwise) {
     for (unsigned seed : {8u, 9u}) expect_simd_equals_scalar<LinearCdt>(0.05, seed);
 }
 
+TEST(SimdKernels, HystereticSpringEqualsScalarBitwise) {
+    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
+    for (unsigned seed : {10u, 11u}) expect_simd_equals_scalar<HystereticPlain>(0.0, seed);
+    for (unsigned seed : {12u, 13u}) expect_simd_equals_scalar<HystereticCdt>(0.05, seed);
+}
+
 // A whole run: a polydisperse bed of two materials falling into a box under
 // gravity, 400 steps; the particles' final state with and without the
-// AVX-512 kernels, on 1 and 2 threads, for Hertz-Mindlin and the linear spring.
+// AVX-512 kernels, on 1 and 2 threads, for Hertz-Mindlin, the linear spring
+// and the hysteretic spring.
 std::vector<double> run_bed(bool simd, int threads, NormalLaw normal = NormalLaw::HertzMindlin) {
     const std::vector<Material> mats = {{"a", 2500.0, 5e6, 0.45}, {"b", 7800.0, 2e7, 0.3}};
     InteractionDef d;
@@ -206,7 +224,8 @@ std::vector<double> run_bed(bool simd, int threads, NormalLaw normal = NormalLaw
 
 TEST(SimdKernels, WholeRunSameBitsWithAndWithoutSimdOnOneAndTwoThreads) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (NormalLaw normal : {NormalLaw::HertzMindlin, NormalLaw::LinearSpring}) {
+    for (NormalLaw normal :
+         {NormalLaw::HertzMindlin, NormalLaw::LinearSpring, NormalLaw::HystereticSpring}) {
         const std::vector<double> reference = run_bed(false, 1, normal);
         for (auto [simd, threads] : {std::pair{true, 1}, std::pair{true, 2}, std::pair{false, 2}}) {
             const std::vector<double> other = run_bed(simd, threads, normal);
