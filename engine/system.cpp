@@ -574,23 +574,32 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
             }
         }
     };
-#pragma omp parallel for schedule(dynamic, 256) if (parallel_)
-    for (std::size_t a = 0; a < n; ++a) {
-        std::uint32_t c = 0;
-        visit(a, [&](std::uint32_t) { ++c; });
-        count[a + 1] = c;
+    // One search per particle: each fixed chunk of particles (independent
+    // of the thread count) collects its partners in its own buffer, then the
+    // buffers are copied in chunk order. (A count pass and a fill pass
+    // searched twice: 19 % of the rotating drum's time went to this.)
+    constexpr std::size_t kChunk = 256;
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+    if (pair_search_scratch_.size() < chunks) pair_search_scratch_.resize(chunks);
+#pragma omp parallel for schedule(dynamic, 1) if (parallel_)
+    for (std::size_t c = 0; c < chunks; ++c) {
+        std::vector<std::uint32_t>& found = pair_search_scratch_[c];
+        found.clear();
+        for (std::size_t a = c * kChunk; a < std::min(n, (c + 1) * kChunk); ++a) {
+            const std::size_t before = found.size();
+            visit(a, [&](std::uint32_t b) { found.push_back(b); });
+            count[a + 1] = static_cast<std::uint32_t>(found.size() - before);
+        }
     }
     for (std::size_t a = 0; a < n; ++a) count[a + 1] += count[a];
     const std::size_t total = count[n];
     std::vector<std::uint32_t> pi(total), pj(total);
-#pragma omp parallel for schedule(dynamic, 256) if (parallel_)
-    for (std::size_t a = 0; a < n; ++a) {
-        std::uint32_t at = count[a];
-        visit(a, [&](std::uint32_t b) {
-            pi[at] = static_cast<std::uint32_t>(a);
-            pj[at] = b;
-            ++at;
-        });
+#pragma omp parallel for schedule(static) if (parallel_)
+    for (std::size_t c = 0; c < chunks; ++c) {
+        const std::vector<std::uint32_t>& found = pair_search_scratch_[c];
+        std::copy(found.begin(), found.end(), pj.begin() + count[c * kChunk]);
+        for (std::size_t a = c * kChunk; a < std::min(n, (c + 1) * kChunk); ++a)
+            std::fill(pi.begin() + count[a], pi.begin() + count[a + 1], static_cast<std::uint32_t>(a));
     }
 
     // Group by (law, layer), stable, so the generation order is kept inside

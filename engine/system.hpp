@@ -168,6 +168,7 @@ private:
     PairContacts pairs_;
     std::array<int, 3> grid_axes_{0, 1, 2};  // cell numbering: fastest .. slowest axis
     std::vector<int> layer_owner_;  // compute_forces: (law, layer) -> thread
+    std::vector<std::vector<std::uint32_t>> pair_search_scratch_;  // build_pairs: partners found per chunk
     std::vector<Vec3> wall_load_chunks_;  // scratch of accumulate_wall_loads
     bool any_wear_ = false;               // some wall has wear (set by initialize)
     bool any_deform_ = false;             // some wall's wear deforms its mesh
