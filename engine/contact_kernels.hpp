@@ -76,13 +76,15 @@ inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
 }
 
 // The law passes with an AVX-512 version (pair_kernel_simd.cpp): Hertz-Mindlin,
-// the linear spring or the hysteretic spring, with no or CDT rolling resistance, the Mindlin
+// the linear spring, the hysteretic spring or Rocky's hysteresis, with no or
+// CDT rolling resistance, the Mindlin
 // tangential spring, no cohesion. It gives the same bits as pair_law_pass.
 template <class Law>
 inline constexpr bool kHasSimdLawPass = (Law::normal_law == NormalLaw::HertzMindlin ||
                                          Law::normal_law == NormalLaw::LinearSpring ||
                                          (Law::normal_law == NormalLaw::HystereticSpring &&
-                                          kHystereticLimitIncludesDamping)) &&
+                                          kHystereticLimitIncludesDamping) ||
+                                         Law::normal_law == NormalLaw::RockyHysteresis) &&
                                         (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
                                         Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive &&
                                         !Law::adhesive;

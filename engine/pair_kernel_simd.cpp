@@ -1,5 +1,5 @@
-// The Hertz-Mindlin, linear-spring and hysteretic-spring particle-pair law
-// passes, eight contacts per AVX-512 instruction. The scalar pass (pair_law_pass) is bound by the
+// The Hertz-Mindlin, linear-spring, hysteretic-spring and Rocky-hysteresis
+// particle-pair law passes, eight contacts per AVX-512 instruction. The scalar pass (pair_law_pass) is bound by the
 // latency of one contact's chain of square roots and divisions; eight independent contacts in the
 // lanes of one register hide it. The lanes repeat the scalar operations one for one (same order, no
 // fused multiply-add, the scalar branches as lane masks), so the results are the same bits as the
@@ -155,18 +155,20 @@ GRIST_AVX512 V8 unit_above(const V8& w) {
 
 static_assert(sizeof(PairParams) % sizeof(double) == 0, "PairParams is gathered in doubles");
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is gathered as three doubles");
-static_assert(sizeof(NormalState) == 3 * sizeof(double), "NormalState is gathered as three doubles");
+static_assert(sizeof(NormalState) == 3 * sizeof(double),
+              "NormalState is gathered as three doubles");
 
 // The scalar operations of pair_law_pass + ContactLaw::apply for
 // NormalSlot<HertzMindlin> (6.1.1-6.1.2), NormalSlot<LinearSpring> (6.11)
-// or NormalSlot<HystereticSpring> (6.9) and the Mindlin tangential spring
+// NormalSlot<HystereticSpring> (6.9) or NormalSlot<RockyHysteresis> (6.12)
+// and the Mindlin tangential spring
 // (6.1.4), with CDT (6.1.3) for
 // R == Cdt; see there for the formulas and their sources.
 template <NormalLaw N, RollingLaw R>
 std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
                               std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio) {
     static_assert(N == NormalLaw::HertzMindlin || N == NormalLaw::LinearSpring ||
-                  N == NormalLaw::HystereticSpring);
+                  N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis);
     static_assert(R == RollingLaw::None || R == RollingLaw::Cdt);
     const auto [x, v, w, hk, rad, mass, mat] = pair_kernel_fields(ctx.particles);
     const PairParams* params = ctx.table.data();
@@ -266,6 +268,30 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
             c_n = param(offsetof(PairParams, hyst_damping)) * sqrt8(m_eff * k_n);
             s_t = k_t;
             c_t = param(offsetof(PairParams, linear_damping)) * sqrt8(m_eff * k_t);
+        } else if constexpr (N == NormalLaw::RockyHysteresis) {
+            // NormalSlot<RockyHysteresis>::eval (6.12): K_nl from the particle
+            // sizes, the loading or unloading branch by the sign of ds as a mask.
+            const D8 k_nl =
+                splat(1.0) / (param(offsetof(PairParams, inv_youngs_i)) / (splat(2.0) * r_i) +
+                              param(offsetof(PairParams, inv_youngs_j)) / (splat(2.0) * r_j));
+            const __m256i state3 = _mm256_mullo_epi32(
+                _mm256_sub_epi32(k, _mm256_set1_epi32(static_cast<int>(C.normal_state_base))),
+                _mm256_set1_epi32(3));
+            const double* state = reinterpret_cast<const double*>(C.normal_state.data());
+            const D8 f_prev = gather(state + offsetof(NormalState, a) / sizeof(double), state3);
+            const D8 s_prev = gather(state + offsetof(NormalState, b) / sizeof(double), state3);
+            const D8 ds = overlap - s_prev;
+            const D8 load = f_prev + param(offsetof(PairParams, rocky_reload_ratio)) * k_nl * ds;
+            const D8 cap = k_nl * overlap;
+            const D8 unload = f_prev + param(offsetof(PairParams, rocky_unload_ratio)) * k_nl * ds;
+            const D8 floor = param(offsetof(PairParams, rocky_floor)) * k_nl * overlap;
+            // std::min(a, b) = b < a ? b : a; std::max(a, b) = a < b ? b : a.
+            elastic = select(_mm512_cmp_pd_mask(ds.v, _mm512_setzero_pd(), _CMP_GE_OQ),
+                             min8(load, cap), select(less(unload, floor), floor, unload));
+            delta0 = elastic;  // the state's new F_n_prev (s_prev becomes the overlap)
+            c_n = splat(0.0);
+            s_t = param(offsetof(PairParams, rocky_tangential_ratio)) * k_nl;
+            c_t = splat(0.0);
         } else {
             // NormalSlot<LinearSpring>::eval (6.11): the pair's k and c, fixed
             // when it entered the list (PairContacts::lin).
@@ -329,7 +355,8 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
         const D8* parts[14] = {&force_i.x,  &force_i.y,  &force_i.z,  &torque_i.x, &torque_i.y,
                                &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z, &xi.x,
                                &xi.y,       &xi.z,       &overlap,    &delta0};
-        constexpr int kParts = N == NormalLaw::HystereticSpring ? 14 : 13;
+        constexpr int kParts =
+            N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis ? 14 : 13;
         for (int c = 0; c < kParts; ++c) _mm512_store_pd(out[c], parts[c]->v);
         for (int L = 0; L < 8; ++L) {
             const Vec3 f{out[0][L], out[1][L], out[2][L]};
@@ -341,6 +368,11 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
             C.overlap[lk[L]] = out[12][L];
             if constexpr (N == NormalLaw::HystereticSpring)
                 C.normal_state[lk[L] - C.normal_state_base].a = out[13][L];
+            if constexpr (N == NormalLaw::RockyHysteresis) {
+                NormalState& st = C.normal_state[lk[L] - C.normal_state_base];
+                st.a = out[13][L];  // F_n_prev
+                st.b = out[12][L];  // s_prev = the overlap
+            }
         }
     }
     alignas(64) double lanes[8];
@@ -421,6 +453,8 @@ GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::Cdt)
+GRIST_LAW_PASS(NormalLaw::RockyHysteresis, RollingLaw::None)
+GRIST_LAW_PASS(NormalLaw::RockyHysteresis, RollingLaw::Cdt)
 #undef GRIST_LAW_PASS
 
 #undef GRIST_AVX512
