@@ -294,9 +294,9 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
     const std::size_t nmat = ctx.table.material_count();
     const double dt = ctx.history_dt;
     double ratio = 0.0;
-    // Orphaned: shares the batch among the enclosing team (compute_forces;
-    // dynamic, so a thread done with its pair layers early takes more) and
-    // returns this thread's largest ratio; no barrier at the end.
+    // Orphaned: shares the batch among the enclosing team (compute_forces)
+    // and returns this thread's largest ratio; no barrier at the end.
+    // (schedule(dynamic) measured slower.)
 #pragma omp for schedule(static) nowait
     for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t p = W.particle[k];
