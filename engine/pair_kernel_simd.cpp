@@ -1,12 +1,16 @@
 // The Hertz-Mindlin, linear-spring, hysteretic-spring and Rocky-hysteresis
-// particle-pair law passes, eight contacts per AVX-512 instruction. The scalar pass (pair_law_pass) is bound by the
-// latency of one contact's chain of square roots and divisions; eight independent contacts in the
-// lanes of one register hide it. The lanes repeat the scalar operations one for one (same order, no
-// fused multiply-add, the scalar branches as lane masks), so the results are the same bits as the
-// scalar pass (tests/test_simd_kernels.cpp): the choice never changes a result. The forces are
-// added to the particles lane by lane in list order, as the scalar pass does. Compiled for AVX-512
-// by function attribute only, so the rest of the program stays generic x86-64;
-// simd_kernels_supported() checks the CPU at run time.
+// particle-pair law passes, eight contacts per AVX-512 instruction, and the
+// candidate test of the laws acting only in contact. The scalar law pass
+// (pair_law_pass) is bound by the latency of one contact's chain of square
+// roots and divisions; eight independent contacts in the lanes of one
+// register hide it. The lanes repeat the scalar operations one for one (same
+// order, no fused multiply-add, the scalar branches as lane masks), so the
+// results are the same bits as the scalar pass (tests/test_simd_kernels.cpp):
+// the choice never changes a result. The forces are added to the particles
+// lane by lane in list order, as the scalar pass does. Only this file's
+// kernels are compiled for AVX-512 (#pragma GCC target), so the rest of the
+// program stays generic x86-64; simd_kernels_supported() checks the CPU at
+// run time. Design: docs/architecture.md, "AVX-512 pair kernels".
 #include <immintrin.h>
 
 #include <cstddef>
@@ -105,13 +109,9 @@ GRIST_AVX512 V8 select(__mmask8 mask, const V8& a, const V8& b) {
     return {select(mask, a.x, b.x), select(mask, a.y, b.y), select(mask, a.z, b.z)};
 }
 
-// Lane L reads base[index[L]] (doubles) or the Vec3 base[index3[L] / 3].
+// Lane L reads base[index[L]].
 GRIST_AVX512 D8 gather(const double* base, __m256i index) {
     return {_mm512_i32gather_pd(index, base, 8)};
-}
-GRIST_AVX512 V8 gather(const Vec3* base, __m256i index3) {
-    const double* b = reinterpret_cast<const double*>(base);
-    return {gather(b, index3), gather(b + 1, index3), gather(b + 2, index3)};
 }
 // Lane L reads the Vec3 base[index[L]]: eight masked 3-double loads (no
 // read past a Vec3, so none past the array) and a transpose, cheaper than
