@@ -286,9 +286,16 @@ inline double wall_work(const Wall& wall, const Vec3& x, const ContactGeometry& 
 // and moves with its prescribed velocity field.
 // Audit: as pair_range, plus the wall's work on the particle,
 // F . v_wall(contact point) dt + rolling torque . omega_wall dt.
+// wall_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
+// the same bits.
+template <NormalLaw N, RollingLaw R>
+double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin, std::uint32_t end);
+
 template <class Law, bool Audit = false>
 double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
                   std::uint32_t end) {
+    if constexpr (!Audit && kHasSimdLawPass<Law>)
+        if (ctx.simd) return wall_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, W, begin, end);
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();

@@ -13,6 +13,8 @@
 // run time. Design: docs/architecture.md, "AVX-512 pair kernels".
 #include <immintrin.h>
 
+#include <omp.h>
+
 #include <cstddef>
 
 #include "contact_kernels.hpp"
@@ -158,25 +160,211 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is gathered as three dou
 static_assert(sizeof(NormalState) == 3 * sizeof(double),
               "NormalState is gathered as three doubles");
 
-// The scalar operations of pair_law_pass + ContactLaw::apply for
-// NormalSlot<HertzMindlin> (6.1.1-6.1.2), NormalSlot<LinearSpring> (6.11)
-// NormalSlot<HystereticSpring> (6.9) or NormalSlot<RockyHysteresis> (6.12)
-// and the Mindlin tangential spring
-// (6.1.4), with CDT (6.1.3) for
-// R == Cdt; see there for the formulas and their sources.
-template <NormalLaw N, RollingLaw R>
-std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
-                              std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio) {
+// One contact's geometry (ContactGeometry), eight contacts at a time.
+struct GeometryLanes {
+    V8 normal;
+    D8 overlap;
+    V8 contact_velocity;
+    D8 normal_rate_correction;
+    D8 lever_i, lever_j;
+    D8 radius_i, radius_j;  // walls: radius_j = 0
+    D8 r_eff, m_eff;        // set only where the law needs them (kNeedsEffective)
+    V8 spin_i, spin_j;      // walls: spin_j = 0
+};
+
+// The laws whose normal slot reads R* and m*.
+template <NormalLaw N>
+inline constexpr bool kNeedsEffective =
+    N == NormalLaw::HertzMindlin || N == NormalLaw::HystereticSpring;
+
+// A law's per-contact inputs beyond the geometry: the linear spring's k and c
+// (PairContacts::lin), the hysteretic laws' state (NormalState a, b).
+struct ContactInputs {
+    D8 stiffness, damping;
+    D8 state_a, state_b;
+};
+
+// What a law returns for eight contacts: the force on i, the torques, the
+// advanced spring and the new state a (hysteretic: delta0; Rocky: F_prev;
+// Rocky's b becomes the overlap).
+struct LawLanes {
+    V8 force_i, torque_i, torque_j, xi;
+    D8 state_a;
+};
+
+// Lane k of `index` minus `base` (a law batch's offset into its arrays), times `stride`.
+GRIST_AVX512 __m256i offset_index(__m256i index, std::uint32_t base, int stride) {
+    return _mm256_mullo_epi32(_mm256_sub_epi32(index, _mm256_set1_epi32(static_cast<int>(base))),
+                              _mm256_set1_epi32(stride));
+}
+
+// The law's per-contact inputs of the contacts `k` of list L (PairContacts or WallContacts).
+template <NormalLaw N, class List>
+GRIST_AVX512 ContactInputs contact_inputs(const List& L, __m256i k) {
+    ContactInputs in{};
+    if constexpr (N == NormalLaw::LinearSpring) {
+        const __m256i lin2 = offset_index(k, L.linear_base, 2);
+        const double* lin = reinterpret_cast<const double*>(L.lin.data());
+        in.stiffness = gather(lin + offsetof(LinearCoefficients, stiffness) / sizeof(double), lin2);
+        in.damping = gather(lin + offsetof(LinearCoefficients, damping) / sizeof(double), lin2);
+    }
+    if constexpr (N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis) {
+        const __m256i state3 = offset_index(k, L.normal_state_base, 3);
+        const double* state = reinterpret_cast<const double*>(L.normal_state.data());
+        in.state_a = gather(state + offsetof(NormalState, a) / sizeof(double), state3);
+        in.state_b = gather(state + offsetof(NormalState, b) / sizeof(double), state3);
+    }
+    return in;
+}
+
+// The scalar operations of ContactLaw::apply for NormalSlot<HertzMindlin>
+// (6.1.1-6.1.2), NormalSlot<LinearSpring> (6.11), NormalSlot<HystereticSpring>
+// (6.9) or NormalSlot<RockyHysteresis> (6.12) and the Mindlin tangential
+// spring (6.1.4), with CDT (6.1.3) for R == Cdt; see there for the formulas
+// and their sources. `param(offset)` gives a PairParams field in lanes.
+// Wall = true: the other body is a rigid wall (radius_j = 0, lever_j = 0).
+template <NormalLaw N, RollingLaw R, bool Wall, class Param>
+GRIST_AVX512 LawLanes law_lanes(const GeometryLanes& g, const ContactInputs& in, V8 xi, D8 dt,
+                                Param&& param) {
     static_assert(N == NormalLaw::HertzMindlin || N == NormalLaw::LinearSpring ||
                   N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis);
     static_assert(R == RollingLaw::None || R == RollingLaw::Cdt);
+    const V8& n = g.normal;
+    const D8 overlap = g.overlap;
+    LawLanes out{};
+    D8 elastic, c_n, s_t, c_t;
+    if constexpr (N == NormalLaw::HertzMindlin) {
+        // NormalSlot<HertzMindlin>::eval (6.1.1-6.1.2).
+        const D8 a = sqrt8(g.r_eff * overlap);
+        const D8 s_n = splat(2.0) * param(offsetof(PairParams, e_star)) * a;
+        s_t = splat(8.0) * param(offsetof(PairParams, g_star)) * a;
+        c_n = param(offsetof(PairParams, hm_damping)) * sqrt8(s_n * g.m_eff);
+        elastic = splat(2.0 / 3.0) * s_n * overlap;
+        c_t = c_n * param(offsetof(PairParams, hm_stiffness_ratio_sqrt));
+    } else if constexpr (N == NormalLaw::HystereticSpring) {
+        // NormalSlot<HystereticSpring>::eval (6.9), its three branches as masks.
+        const D8 k2_ratio = param(offsetof(PairParams, hyst_k2_ratio));
+        const D8 k1 = param(offsetof(PairParams, hyst_k1_per_radius)) * g.r_eff;
+        const D8 k2 = k2_ratio * k1;
+        const D8 delta0_old = in.state_a;
+        const D8 delta = overlap;
+        const __mmask8 loading = less(k1 * delta, k2 * (delta - delta0_old));
+        const __mmask8 unloading = ~loading & greater(delta, delta0_old);
+        elastic =
+            select(loading, k1 * delta, select(unloading, k2 * (delta - delta0_old), splat(0.0)));
+        out.state_a = select(loading, delta * (splat(1.0) - splat(1.0) / k2_ratio),
+                             select(unloading, delta0_old, delta));
+        const D8 k_n = select(loading, k1, select(unloading, k2, splat(0.0)));
+        const D8 k_t = param(offsetof(PairParams, hyst_tangential_factor)) * k1;
+        c_n = param(offsetof(PairParams, hyst_damping)) * sqrt8(g.m_eff * k_n);
+        s_t = k_t;
+        c_t = param(offsetof(PairParams, linear_damping)) * sqrt8(g.m_eff * k_t);
+    } else if constexpr (N == NormalLaw::RockyHysteresis) {
+        // NormalSlot<RockyHysteresis>::eval (6.12): K_nl from the particle
+        // sizes (rocky_loading_stiffness: a wall takes L_j = L_i), the
+        // loading or unloading branch by the sign of ds as a mask.
+        const D8 l_i = splat(2.0) * g.radius_i;
+        const D8 l_j = Wall ? l_i : splat(2.0) * g.radius_j;
+        const D8 k_nl = splat(1.0) / (param(offsetof(PairParams, inv_youngs_i)) / l_i +
+                                      param(offsetof(PairParams, inv_youngs_j)) / l_j);
+        const D8 f_prev = in.state_a, s_prev = in.state_b;
+        const D8 ds = overlap - s_prev;
+        const D8 load = f_prev + param(offsetof(PairParams, rocky_reload_ratio)) * k_nl * ds;
+        const D8 cap = k_nl * overlap;
+        const D8 unload = f_prev + param(offsetof(PairParams, rocky_unload_ratio)) * k_nl * ds;
+        const D8 floor = param(offsetof(PairParams, rocky_floor)) * k_nl * overlap;
+        // std::min(a, b) = b < a ? b : a; std::max(a, b) = a < b ? b : a.
+        elastic = select(_mm512_cmp_pd_mask(ds.v, _mm512_setzero_pd(), _CMP_GE_OQ), min8(load, cap),
+                         select(less(unload, floor), floor, unload));
+        out.state_a = elastic;  // the new F_n_prev (s_prev becomes the overlap)
+        c_n = splat(0.0);
+        s_t = param(offsetof(PairParams, rocky_tangential_ratio)) * k_nl;
+        c_t = splat(0.0);
+    } else {
+        // NormalSlot<LinearSpring>::eval (6.11): the pair's k and c, fixed
+        // when it entered the list.
+        elastic = in.stiffness * overlap;
+        c_n = in.damping;
+        s_t = in.stiffness;
+        c_t = in.damping;
+    }
+
+    // ContactLaw::apply.
+    const D8 overlap_rate = dot(g.contact_velocity, n);
+    const D8 f_n = elastic + c_n * (overlap_rate + g.normal_rate_correction);
+    const V8 v_t = g.contact_velocity - overlap_rate * n;
+    // 6.1.4 step 1: rotate the spring into the tangent plane, keep its length.
+    const D8 xi_n = dot(xi, n);
+    const __mmask8 off_plane = not_equal(xi_n, splat(0.0));
+    if (off_plane) {
+        const V8 in_plane = xi - xi_n * n;
+        const D8 new2 = dot(in_plane, in_plane);
+        const __mmask8 rescale = off_plane & greater(new2, splat(0.0));
+        const D8 q = xi_n * xi_n / new2;
+        const __mmask8 series = less(q, splat(1e-5));
+        D8 factor = splat(1.0) + q * (splat(0.5) - splat(0.125) * q);
+        if (rescale & ~series) factor = select(~series, sqrt8(splat(1.0) + q), factor);
+        xi = select(off_plane, in_plane, xi);
+        xi = select(rescale, factor * xi, xi);
+    }
+    // Steps 2-4: advance, trial force, Coulomb limit on spring + damping.
+    xi = xi + dt * v_t;
+    const D8 f_limit = param(offsetof(PairParams, friction)) * positive_part(f_n);
+    V8 f_t = (-s_t) * xi - c_t * v_t;
+    const D8 ft2 = dot(f_t, f_t);
+    const __mmask8 slide = greater(ft2, f_limit * f_limit);
+    if (slide) {
+        const V8 capped = (f_limit / sqrt8(ft2)) * f_t;
+        f_t = select(slide, capped, f_t);
+        xi = select(slide, (splat(-1.0) / s_t) * (f_t + c_t * v_t), xi);
+    }
+    out.xi = xi;
+    out.force_i = f_t - f_n * n;
+    const V8 n_x_ft = cross(n, f_t);
+    out.torque_i = g.lever_i * n_x_ft;
+    if constexpr (!Wall) out.torque_j = g.lever_j * n_x_ft;
+    if constexpr (R == RollingLaw::Cdt) {
+        // 6.1.3 / 6.2.1: tau = -mu_r F_el+ R unit(omega).
+        const D8 f_roll = param(offsetof(PairParams, rolling_friction)) * positive_part(elastic);
+        out.torque_i = out.torque_i - (f_roll * g.radius_i) * unit_above(g.spin_i);
+        if constexpr (!Wall)
+            out.torque_j = out.torque_j - (f_roll * g.radius_j) * unit_above(g.spin_j);
+    }
+    return out;
+}
+
+// The material-pair parameters of eight contacts as lanes: one broadcast
+// when the eight share a material pair (the usual case), else gathered.
+struct ParamLanes {
+    const PairParams* params;
+    alignas(32) int index[8];
+    bool one_pair;
+    __m256i in_doubles;
+    GRIST_AVX512 explicit ParamLanes(const PairParams* p, const int* pair_index) : params(p) {
+        one_pair = true;
+        for (int L = 0; L < 8; ++L)
+            index[L] = pair_index[L], one_pair &= pair_index[L] == pair_index[0];
+        constexpr int kStride = static_cast<int>(sizeof(PairParams) / sizeof(double));
+        in_doubles = _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(index)),
+                                        _mm256_set1_epi32(kStride));
+    }
+    GRIST_AVX512 D8 operator()(std::size_t offset) const {
+        return one_pair ? splat(*reinterpret_cast<const double*>(
+                              reinterpret_cast<const char*>(&params[index[0]]) + offset))
+                        : gather_param(params, offset, in_doubles);
+    }
+};
+
+// The particle-pair law pass: pair_law_pass's geometry, then law_lanes.
+template <NormalLaw N, RollingLaw R>
+std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
+                              std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio) {
     const auto [x, v, w, hk, rad, mass, mat] = pair_kernel_fields(ctx.particles);
     const PairParams* params = ctx.table.data();
     const std::uint32_t nmat = static_cast<std::uint32_t>(ctx.table.material_count());
     const D8 dt = splat(ctx.history_dt);
     const std::uint32_t* touching = C.touching.data();
     Vec3* xi_all = C.xi.data();
-    constexpr int kParamStride = static_cast<int>(sizeof(PairParams) / sizeof(double));
     __m512d ratio8 = _mm512_set1_pd(0.0);
     const std::uint32_t m_end = m_lo + (m_hi - m_lo) / 8 * 8;
     for (std::uint32_t m = m_lo; m < m_end; m += 8) {
@@ -191,170 +379,43 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
         _mm256_store_si256(reinterpret_cast<__m256i*>(lk), k);
 
         // Geometry (pair_law_pass).
+        GeometryLanes g;
         const V8 xi_pos = load_lanes(x, li), xj_pos = load_lanes(x, lj);
-        const D8 r_i = gather(rad, i), r_j = gather(rad, j);
+        g.radius_i = gather(rad, i);
+        g.radius_j = gather(rad, j);
         const V8 d = xj_pos - xi_pos;
-        const D8 rsum = r_i + r_j;
+        const D8 rsum = g.radius_i + g.radius_j;
         const D8 dist = sqrt8(dot(d, d));
         const __mmask8 apart = greater(dist, splat(0.0));
-        const V8 n = select(apart, (splat(1.0) / dist) * d, V8{splat(1.0), splat(0.0), splat(0.0)});
-        const D8 overlap = rsum - dist;
-        const D8 lever_i = r_i - splat(0.5) * overlap;
-        const D8 lever_j = r_j - splat(0.5) * overlap;
-        const V8 w_i = load_lanes(w, li), w_j = load_lanes(w, lj);
-        const V8 contact_velocity = (load_lanes(v, li) + lever_i * cross(w_i, n)) -
-                                    (load_lanes(v, lj) - lever_j * cross(w_j, n));
-        const D8 normal_rate_correction = dot(load_lanes(hk, li) - load_lanes(hk, lj), n);
-
-        // The pair's parameters: one broadcast when the eight share a
-        // material pair (the usual case), else gathered.
-        alignas(32) int pidx[8];
-        for (int L = 0; L < 8; ++L) pidx[L] = static_cast<int>(mat[li[L]] * nmat + mat[lj[L]]);
-        bool one_pair = true;
-        for (int L = 1; L < 8; ++L) one_pair &= pidx[L] == pidx[0];
-        const __m256i pd =
-            _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(pidx)),
-                               _mm256_set1_epi32(kParamStride));
-        auto param = [&](std::size_t offset) {
-            return one_pair ? splat(*reinterpret_cast<const double*>(
-                                  reinterpret_cast<const char*>(&params[pidx[0]]) + offset))
-                            : gather_param(params, offset, pd);
-        };
-        const D8 friction = param(offsetof(PairParams, friction));
-        [[maybe_unused]] D8 rolling_friction;
-        if constexpr (R == RollingLaw::Cdt)
-            rolling_friction = param(offsetof(PairParams, rolling_friction));
-
-        D8 elastic, c_n, s_t, c_t;
-        [[maybe_unused]] D8 delta0;  // hysteretic spring: the residual overlap, updated
-        if constexpr (N == NormalLaw::HertzMindlin) {
-            // NormalSlot<HertzMindlin>::eval (6.1.1-6.1.2).
-            const D8 e_star = param(offsetof(PairParams, e_star));
-            const D8 g_star = param(offsetof(PairParams, g_star));
-            const D8 hm_damping = param(offsetof(PairParams, hm_damping));
-            const D8 ratio_sqrt = param(offsetof(PairParams, hm_stiffness_ratio_sqrt));
-            const D8 r_eff = r_i * r_j / rsum;
+        g.normal = select(apart, (splat(1.0) / dist) * d, V8{splat(1.0), splat(0.0), splat(0.0)});
+        const V8& n = g.normal;
+        g.overlap = rsum - dist;
+        g.lever_i = g.radius_i - splat(0.5) * g.overlap;
+        g.lever_j = g.radius_j - splat(0.5) * g.overlap;
+        g.spin_i = load_lanes(w, li);
+        g.spin_j = load_lanes(w, lj);
+        g.contact_velocity = (load_lanes(v, li) + g.lever_i * cross(g.spin_i, n)) -
+                             (load_lanes(v, lj) - g.lever_j * cross(g.spin_j, n));
+        g.normal_rate_correction = dot(load_lanes(hk, li) - load_lanes(hk, lj), n);
+        if constexpr (kNeedsEffective<N>) {
+            g.r_eff = g.radius_i * g.radius_j / rsum;
             const D8 m_i = gather(mass, i), m_j = gather(mass, j);
-            const D8 m_eff = m_i * m_j / (m_i + m_j);
-            const D8 a = sqrt8(r_eff * overlap);
-            const D8 s_n = splat(2.0) * e_star * a;
-            s_t = splat(8.0) * g_star * a;
-            c_n = hm_damping * sqrt8(s_n * m_eff);
-            elastic = splat(2.0 / 3.0) * s_n * overlap;
-            c_t = c_n * ratio_sqrt;
-        } else if constexpr (N == NormalLaw::HystereticSpring) {
-            // NormalSlot<HystereticSpring>::eval (6.9), its three branches as masks.
-            const D8 r_eff = r_i * r_j / rsum;
-            const D8 m_i = gather(mass, i), m_j = gather(mass, j);
-            const D8 m_eff = m_i * m_j / (m_i + m_j);
-            const D8 k2_ratio = param(offsetof(PairParams, hyst_k2_ratio));
-            const D8 k1 = param(offsetof(PairParams, hyst_k1_per_radius)) * r_eff;
-            const D8 k2 = k2_ratio * k1;
-            const __m256i state3 = _mm256_mullo_epi32(
-                _mm256_sub_epi32(k, _mm256_set1_epi32(static_cast<int>(C.normal_state_base))),
-                _mm256_set1_epi32(3));
-            const D8 delta0_old = gather(reinterpret_cast<const double*>(C.normal_state.data()) +
-                                             offsetof(NormalState, a) / sizeof(double),
-                                         state3);
-            const D8 delta = overlap;
-            const __mmask8 loading = less(k1 * delta, k2 * (delta - delta0_old));
-            const __mmask8 unloading = ~loading & greater(delta, delta0_old);
-            elastic = select(loading, k1 * delta,
-                             select(unloading, k2 * (delta - delta0_old), splat(0.0)));
-            delta0 = select(loading, delta * (splat(1.0) - splat(1.0) / k2_ratio),
-                            select(unloading, delta0_old, delta));
-            const D8 k_n = select(loading, k1, select(unloading, k2, splat(0.0)));
-            const D8 k_t = param(offsetof(PairParams, hyst_tangential_factor)) * k1;
-            c_n = param(offsetof(PairParams, hyst_damping)) * sqrt8(m_eff * k_n);
-            s_t = k_t;
-            c_t = param(offsetof(PairParams, linear_damping)) * sqrt8(m_eff * k_t);
-        } else if constexpr (N == NormalLaw::RockyHysteresis) {
-            // NormalSlot<RockyHysteresis>::eval (6.12): K_nl from the particle
-            // sizes, the loading or unloading branch by the sign of ds as a mask.
-            const D8 k_nl =
-                splat(1.0) / (param(offsetof(PairParams, inv_youngs_i)) / (splat(2.0) * r_i) +
-                              param(offsetof(PairParams, inv_youngs_j)) / (splat(2.0) * r_j));
-            const __m256i state3 = _mm256_mullo_epi32(
-                _mm256_sub_epi32(k, _mm256_set1_epi32(static_cast<int>(C.normal_state_base))),
-                _mm256_set1_epi32(3));
-            const double* state = reinterpret_cast<const double*>(C.normal_state.data());
-            const D8 f_prev = gather(state + offsetof(NormalState, a) / sizeof(double), state3);
-            const D8 s_prev = gather(state + offsetof(NormalState, b) / sizeof(double), state3);
-            const D8 ds = overlap - s_prev;
-            const D8 load = f_prev + param(offsetof(PairParams, rocky_reload_ratio)) * k_nl * ds;
-            const D8 cap = k_nl * overlap;
-            const D8 unload = f_prev + param(offsetof(PairParams, rocky_unload_ratio)) * k_nl * ds;
-            const D8 floor = param(offsetof(PairParams, rocky_floor)) * k_nl * overlap;
-            // std::min(a, b) = b < a ? b : a; std::max(a, b) = a < b ? b : a.
-            elastic = select(_mm512_cmp_pd_mask(ds.v, _mm512_setzero_pd(), _CMP_GE_OQ),
-                             min8(load, cap), select(less(unload, floor), floor, unload));
-            delta0 = elastic;  // the state's new F_n_prev (s_prev becomes the overlap)
-            c_n = splat(0.0);
-            s_t = param(offsetof(PairParams, rocky_tangential_ratio)) * k_nl;
-            c_t = splat(0.0);
-        } else {
-            // NormalSlot<LinearSpring>::eval (6.11): the pair's k and c, fixed
-            // when it entered the list (PairContacts::lin).
-            const __m256i lin2 = _mm256_slli_epi32(
-                _mm256_sub_epi32(k, _mm256_set1_epi32(static_cast<int>(C.linear_base))), 1);
-            const double* lin = reinterpret_cast<const double*>(C.lin.data());
-            const D8 stiffness =
-                gather(lin + offsetof(LinearCoefficients, stiffness) / sizeof(double), lin2);
-            const D8 damping =
-                gather(lin + offsetof(LinearCoefficients, damping) / sizeof(double), lin2);
-            elastic = stiffness * overlap;
-            c_n = damping;
-            s_t = stiffness;
-            c_t = damping;
+            g.m_eff = m_i * m_j / (m_i + m_j);
         }
-
-        // ContactLaw::apply.
-        const D8 overlap_rate = dot(contact_velocity, n);
-        const D8 f_n = elastic + c_n * (overlap_rate + normal_rate_correction);
-        const V8 v_t = contact_velocity - overlap_rate * n;
-        // 6.1.4 step 1: rotate the spring into the tangent plane, keep its length.
-        V8 xi = load_lanes(xi_all, lk);
-        const D8 xi_n = dot(xi, n);
-        const __mmask8 off_plane = not_equal(xi_n, splat(0.0));
-        if (off_plane) {
-            const V8 in_plane = xi - xi_n * n;
-            const D8 new2 = dot(in_plane, in_plane);
-            const __mmask8 rescale = off_plane & greater(new2, splat(0.0));
-            const D8 q = xi_n * xi_n / new2;
-            const __mmask8 series = less(q, splat(1e-5));
-            D8 factor = splat(1.0) + q * (splat(0.5) - splat(0.125) * q);
-            if (rescale & ~series) factor = select(~series, sqrt8(splat(1.0) + q), factor);
-            xi = select(off_plane, in_plane, xi);
-            xi = select(rescale, factor * xi, xi);
-        }
-        // Steps 2-4: advance, trial force, Coulomb limit on spring + damping.
-        xi = xi + dt * v_t;
-        const D8 f_limit = friction * positive_part(f_n);
-        V8 f_t = (-s_t) * xi - c_t * v_t;
-        const D8 ft2 = dot(f_t, f_t);
-        const __mmask8 slide = greater(ft2, f_limit * f_limit);
-        if (slide) {
-            const V8 capped = (f_limit / sqrt8(ft2)) * f_t;
-            f_t = select(slide, capped, f_t);
-            xi = select(slide, (splat(-1.0) / s_t) * (f_t + c_t * v_t), xi);
-        }
-        const V8 force_i = f_t - f_n * n;
-        const V8 n_x_ft = cross(n, f_t);
-        V8 torque_i = lever_i * n_x_ft;
-        V8 torque_j = lever_j * n_x_ft;
-        if constexpr (R == RollingLaw::Cdt) {
-            // 6.1.3 / 6.2.1: tau = -mu_r F_el+ R unit(omega).
-            const D8 f_roll = rolling_friction * positive_part(elastic);
-            torque_i = torque_i - (f_roll * r_i) * unit_above(w_i);
-            torque_j = torque_j - (f_roll * r_j) * unit_above(w_j);
-        }
-        ratio8 = _mm512_max_pd((overlap / min8(r_i, r_j)).v, ratio8);
+        alignas(32) int pair_index[8];
+        for (int L = 0; L < 8; ++L)
+            pair_index[L] = static_cast<int>(mat[li[L]] * nmat + mat[lj[L]]);
+        const ParamLanes param(params, pair_index);
+        const LawLanes r =
+            law_lanes<N, R, false>(g, contact_inputs<N>(C, k), load_lanes(xi_all, lk), dt, param);
+        ratio8 = _mm512_max_pd((g.overlap / min8(g.radius_i, g.radius_j)).v, ratio8);
 
         // Into the particles and the history, lane by lane in list order.
         alignas(64) double out[14][8];
-        const D8* parts[14] = {&force_i.x,  &force_i.y,  &force_i.z,  &torque_i.x, &torque_i.y,
-                               &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z, &xi.x,
-                               &xi.y,       &xi.z,       &overlap,    &delta0};
+        const D8* parts[14] = {&r.force_i.x,  &r.force_i.y,  &r.force_i.z,  &r.torque_i.x,
+                               &r.torque_i.y, &r.torque_i.z, &r.torque_j.x, &r.torque_j.y,
+                               &r.torque_j.z, &r.xi.x,       &r.xi.y,       &r.xi.z,
+                               &g.overlap,    &r.state_a};
         constexpr int kParts =
             N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis ? 14 : 13;
         for (int c = 0; c < kParts; ++c) _mm512_store_pd(out[c], parts[c]->v);
@@ -379,6 +440,143 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
     _mm512_store_pd(lanes, ratio8);
     for (double r : lanes) ratio = std::max(ratio, r);
     return m_end;
+}
+
+// The particle-wall batch of wall_batch for the same laws: the geometry of
+// each contact (the wall's feature distance, wall_contact_geometry) stays
+// scalar and goes into columns, then law_lanes runs over eight columns'
+// rows at a time. Called by every thread of a team, like the orphaned loop
+// it replaces; each takes a contiguous share of [begin, end).
+template <NormalLaw N, RollingLaw R>
+double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
+                         std::uint32_t end) {
+    using Law = ContactLaw<N, R>;
+    const ParticleStore& P = ctx.particles;
+    const PairParams* params = ctx.table.data();
+    const std::size_t nmat = ctx.table.material_count();
+    const int team = omp_get_num_threads(), tid = omp_get_thread_num();
+    const std::uint32_t span = end - begin;
+    const std::uint32_t kb = begin + static_cast<std::uint32_t>(std::uint64_t{span} * tid / team);
+    const std::uint32_t ke =
+        begin + static_cast<std::uint32_t>(std::uint64_t{span} * (tid + 1) / team);
+    // Columns of the touching contacts: normal (3), overlap, contact velocity
+    // (3), normal-rate correction, lever, radius, mass, spin (3).
+    enum Column {
+        Nx,
+        Ny,
+        Nz,
+        Overlap,
+        Vx,
+        Vy,
+        Vz,
+        RateCorrection,
+        Lever,
+        Radius,
+        Mass,
+        Sx,
+        Sy,
+        Sz,
+        kColumns
+    };
+    static thread_local std::vector<double> columns[kColumns];
+    static thread_local std::vector<std::uint32_t> slots;
+    static thread_local std::vector<int> pair_index;
+    for (auto& c : columns) c.clear();
+    slots.clear();
+    pair_index.clear();
+    for (std::uint32_t k = kb; k < ke; ++k) {
+        const std::uint32_t p = W.particle[k];
+        const Wall& wall = ctx.walls[W.wall[k]];
+        const double r = P.radius[p];
+        const geometry::FeatureDistance fd = wall.feature_distance(W.feature[k], P.position[p]);
+        const double overlap = r - fd.distance;
+        if (!(overlap > 0.0)) {  // wall_batch with reach 0
+            reset_state_unless<Law>(W, k - W.normal_state_base, k - W.rolling_base, 0.0);
+            W.xi[k] = Vec3{};
+            W.force[k] = W.torque[k] = Vec3{};
+            W.overlap[k] = 0.0;
+            continue;
+        }
+        const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, fd.normal, overlap);
+        const double row[kColumns] = {g.normal.x,
+                                      g.normal.y,
+                                      g.normal.z,
+                                      g.overlap,
+                                      g.contact_velocity.x,
+                                      g.contact_velocity.y,
+                                      g.contact_velocity.z,
+                                      g.normal_rate_correction,
+                                      g.lever_i,
+                                      g.radius_i,
+                                      g.m_eff,
+                                      g.spin_i.x,
+                                      g.spin_i.y,
+                                      g.spin_i.z};
+        for (int c = 0; c < kColumns; ++c) columns[c].push_back(row[c]);
+        slots.push_back(k);
+        pair_index.push_back(static_cast<int>(P.material[p] * nmat + wall.material));
+    }
+    const std::size_t count = slots.size();
+    if (count == 0) return 0.0;
+    // Pad to whole blocks with copies of the last contact (computed, not stored).
+    while (slots.size() % 8 != 0) {
+        for (auto& c : columns) c.push_back(c.back());
+        slots.push_back(slots.back());
+        pair_index.push_back(pair_index.back());
+    }
+    const D8 dt = splat(ctx.history_dt);
+    __m512d ratio8 = _mm512_set1_pd(0.0);
+    for (std::size_t m = 0; m < slots.size(); m += 8) {
+        auto column = [&](int c) { return D8{_mm512_loadu_pd(columns[c].data() + m)}; };
+        GeometryLanes g;
+        g.normal = {column(Nx), column(Ny), column(Nz)};
+        g.overlap = column(Overlap);
+        g.contact_velocity = {column(Vx), column(Vy), column(Vz)};
+        g.normal_rate_correction = column(RateCorrection);
+        g.lever_i = column(Lever);
+        g.lever_j = splat(0.0);
+        g.radius_i = column(Radius);
+        g.radius_j = splat(0.0);
+        g.r_eff = g.radius_i;  // R* = R_i, m* = m_i against a rigid wall
+        g.m_eff = column(Mass);
+        g.spin_i = {column(Sx), column(Sy), column(Sz)};
+        g.spin_j = {splat(0.0), splat(0.0), splat(0.0)};
+        const std::uint32_t* lk = slots.data() + m;
+        const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lk));
+        const ParamLanes param(params, pair_index.data() + m);
+        const LawLanes r = law_lanes<N, R, true>(g, contact_inputs<N>(W, k),
+                                                 load_lanes(W.xi.data(), lk), dt, param);
+        const int valid = static_cast<int>(std::min<std::size_t>(8, count - m));
+        const D8 ratio_lanes = g.overlap / g.radius_i;
+        ratio8 = _mm512_mask_max_pd(ratio8, static_cast<__mmask8>((1u << valid) - 1u),
+                                    ratio_lanes.v, ratio8);
+        alignas(64) double out[11][8];
+        const D8* parts[11] = {&r.force_i.x,  &r.force_i.y,  &r.force_i.z, &r.torque_i.x,
+                               &r.torque_i.y, &r.torque_i.z, &r.xi.x,      &r.xi.y,
+                               &r.xi.z,       &g.overlap,    &r.state_a};
+        constexpr int kParts =
+            N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis ? 11 : 10;
+        for (int c = 0; c < kParts; ++c) _mm512_store_pd(out[c], parts[c]->v);
+        for (int L = 0; L < valid; ++L) {
+            const std::uint32_t slot = lk[L];
+            W.force[slot] = Vec3{out[0][L], out[1][L], out[2][L]};
+            W.torque[slot] = Vec3{out[3][L], out[4][L], out[5][L]};
+            W.xi[slot] = Vec3{out[6][L], out[7][L], out[8][L]};
+            W.overlap[slot] = out[9][L];
+            if constexpr (N == NormalLaw::HystereticSpring)
+                W.normal_state[slot - W.normal_state_base].a = out[10][L];
+            if constexpr (N == NormalLaw::RockyHysteresis) {
+                NormalState& st = W.normal_state[slot - W.normal_state_base];
+                st.a = out[10][L];  // F_n_prev
+                st.b = out[9][L];   // s_prev = the overlap
+            }
+        }
+    }
+    alignas(64) double lanes[8];
+    _mm512_store_pd(lanes, ratio8);
+    double ratio = 0.0;
+    for (double r : lanes) ratio = std::max(ratio, r);
+    return ratio;
 }
 
 // The candidate test of compact_touching for laws that act only in contact,
@@ -444,18 +642,30 @@ std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C,
     return k_end;
 }
 
+#define GRIST_WALL_BATCH(N, R)                                                                  \
+    template double wall_batch_avx512<N, R>(const KernelContext&, WallContacts&, std::uint32_t, \
+                                            std::uint32_t);
 #define GRIST_LAW_PASS(N, R)                      \
     template std::uint32_t law_pass_avx512<N, R>( \
         const KernelContext&, PairContacts&, std::uint32_t, std::uint32_t, Vec3*, Vec3*, double&);
 GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::None)
+GRIST_WALL_BATCH(NormalLaw::HertzMindlin, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::Cdt)
+GRIST_WALL_BATCH(NormalLaw::HertzMindlin, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::None)
+GRIST_WALL_BATCH(NormalLaw::LinearSpring, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::Cdt)
+GRIST_WALL_BATCH(NormalLaw::LinearSpring, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::None)
+GRIST_WALL_BATCH(NormalLaw::HystereticSpring, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::Cdt)
+GRIST_WALL_BATCH(NormalLaw::HystereticSpring, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::RockyHysteresis, RollingLaw::None)
+GRIST_WALL_BATCH(NormalLaw::RockyHysteresis, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::RockyHysteresis, RollingLaw::Cdt)
+GRIST_WALL_BATCH(NormalLaw::RockyHysteresis, RollingLaw::Cdt)
 #undef GRIST_LAW_PASS
+#undef GRIST_WALL_BATCH
 
 #undef GRIST_AVX512
 #pragma GCC diagnostic pop

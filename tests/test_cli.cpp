@@ -641,6 +641,29 @@ TEST_F(Cli, ResultsDoNotDependOnTheThreadCount) {
     EXPECT_TRUE(read_text(out1 / "walls.csv") == read_text(out2 / "walls.csv"));
 }
 
+// --no-simd runs the scalar contact kernels; the AVX-512 ones (where the CPU
+// has them) must give the same bits: the rotating drum of the catalogue
+// (Hertz-Mindlin with CDT, a rotating cylinder wall with caps), 0.05 s.
+TEST_F(Cli, NoSimdGivesTheSameBits) {
+    const std::string drum = std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/rotating_drum.yaml";
+    const fs::path simd = dir_ / "simd", scalar = dir_ / "scalar";
+    const std::vector<std::string> common{"--quiet", "--threads", "1", "--set", "time.duration=0.05",
+                                          "--set", "output.plot=false"};
+    std::vector<std::string> a{"run", drum, "--out", simd.string()};
+    std::vector<std::string> b{"run", drum, "--out", scalar.string(), "--no-simd"};
+    a.insert(a.end(), common.begin(), common.end());
+    b.insert(b.end(), common.begin(), common.end());
+    Result r = grist(a);
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = grist(b);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(read_text(scalar / "summary.json").find("\"simd_kernels\": false"), std::string::npos);
+    EXPECT_GT(json_number(read_text(simd / "summary.json"), "max_overlap_over_radius"), 0.0);
+    EXPECT_TRUE(read_text(simd / "final_particles.csv") == read_text(scalar / "final_particles.csv"));
+    EXPECT_TRUE(read_text(simd / "walls.csv") == read_text(scalar / "walls.csv"));
+    EXPECT_TRUE(read_text(simd / "series.csv") == read_text(scalar / "series.csv"));
+}
+
 TEST_F(Cli, ParticleFileSourceIsRead) {
     // A 3 x 3 x 3 lattice with velocities, resting above the box floor.
     std::string csv = "x,y,z,radius,material,vx,vy,vz\n";
