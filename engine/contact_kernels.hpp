@@ -345,6 +345,54 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
     return ratio;
 }
 
+// One mesh group's contacts at this step (mesh_batch): the triangles within
+// `query_radius` of the particle at `x` and, for each, the world normal and
+// the previous step's spring (and the law's extra state) handed over by
+// normal: the old contact closest in direction, beyond kMeshHandoverCosine,
+// each old one at most once. Reads the group's old slots only.
+template <class Law>
+struct MeshGroupContacts {
+    int count = 0;
+    geometry::MeshContact found[kMeshSlots];
+    Vec3 normal[kMeshSlots];
+    Vec3 xi[kMeshSlots] = {};
+    NormalState state[kMeshSlots] = {};
+    Vec3 rolling[kMeshSlots] = {};
+};
+
+template <class Law>
+inline MeshGroupContacts<Law> mesh_group_contacts(const MeshContacts& M, std::uint32_t grp, const Wall& wall,
+                                                  const Vec3& x, double query_radius) {
+    MeshGroupContacts<Law> out;
+    const Vec3 c_body = wall.rotation.transpose_times(x - wall.origin);
+    const std::uint32_t cb = M.candidate_begin[grp];
+    out.count = geometry::sphere_mesh_contacts(*wall.mesh, M.candidate.data() + cb,
+                                               static_cast<int>(M.candidate_begin[grp + 1] - cb), c_body,
+                                               query_radius, out.found, kMeshSlots);
+    const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
+    // The laws' extra state travels with the spring (slot indices of this group).
+    const std::size_t ns0 = static_cast<std::size_t>(grp - M.normal_state_base) * kMeshSlots;
+    const std::size_t rs0 = static_cast<std::size_t>(grp - M.rolling_base) * kMeshSlots;
+    const int old_live = M.live[grp];
+    bool taken[kMeshSlots] = {};
+    for (int c = 0; c < out.count; ++c) {
+        const Vec3 n = wall.rotation * out.found[c].normal;
+        out.normal[c] = n;
+        int best = -1;
+        double best_dot = kMeshHandoverCosine;
+        for (int s = 0; s < old_live; ++s) {
+            const double d = dot(n, M.normal[s0 + s]);
+            if (!taken[s] && d > best_dot) best = s, best_dot = d;
+        }
+        if (best >= 0) {
+            taken[best] = true, out.xi[c] = M.xi[s0 + best];
+            if constexpr (Law::has_normal_state) out.state[c] = M.normal_state[ns0 + best];
+            if constexpr (Law::has_rolling_state) out.rolling[c] = M.rolling_spring[rs0 + best];
+        }
+    }
+    return out;
+}
+
 // Particle-mesh groups [begin, end): each group finds its contacts among its
 // candidate triangles (counted once, geometry/sphere_mesh.hpp), hands the
 // springs of the previous step's contacts over by normal direction, and runs
@@ -352,9 +400,16 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
 // m* = m_i). Results go to the group's slots; the particle adds the group
 // sum later, in row order.
 // Audit: as wall_batch, per slot (MeshContacts::audit).
+// mesh_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
+// the same bits.
+template <NormalLaw N, RollingLaw R>
+double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin, std::uint32_t end);
+
 template <class Law, bool Audit = false>
 double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
                   std::uint32_t end) {
+    if constexpr (!Audit && kHasSimdLawPass<Law>)
+        if (ctx.simd) return mesh_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, M, begin, end);
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
@@ -367,53 +422,26 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
         const Wall& wall = ctx.walls[M.wall[grp]];
         const Vec3& x = P.position[p];
         const double r = P.radius[p];
-        const Vec3 c_body = wall.rotation.transpose_times(x - wall.origin);
-        geometry::MeshContact found[kMeshSlots];
-        const std::uint32_t cb = M.candidate_begin[grp];
         const PairParams& pp = params[P.material[p] * nmat + wall.material];
         // Laws acting beyond contact find the triangles within r + range (R* = R_i);
         // the overlap r - distance is then negative at a gap.
         double query_radius = r;
         if constexpr (Law::has_range) query_radius = r + Law::range(pp, r);
-        const int count = geometry::sphere_mesh_contacts(*wall.mesh, M.candidate.data() + cb,
-                                                         static_cast<int>(M.candidate_begin[grp + 1] - cb),
-                                                         c_body, query_radius, found, kMeshSlots);
+        const MeshGroupContacts<Law> found = mesh_group_contacts<Law>(M, grp, wall, x, query_radius);
+        const int count = found.count;
         const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
-        // The previous step's springs, by normal.
-        const int old_live = M.live[grp];
-        Vec3 old_xi[kMeshSlots], old_normal[kMeshSlots];
-        bool taken[kMeshSlots] = {};
-        for (int s = 0; s < old_live; ++s) old_xi[s] = M.xi[s0 + s], old_normal[s] = M.normal[s0 + s];
-        // The laws' extra state travels with the spring (slot indices of this group).
         const std::size_t ns0 = static_cast<std::size_t>(grp - M.normal_state_base) * kMeshSlots;
         const std::size_t rs0 = static_cast<std::size_t>(grp - M.rolling_base) * kMeshSlots;
-        [[maybe_unused]] NormalState old_state[kMeshSlots];
-        [[maybe_unused]] Vec3 old_rolling[kMeshSlots];
-        if constexpr (Law::has_normal_state)
-            for (int s = 0; s < old_live; ++s) old_state[s] = M.normal_state[ns0 + s];
-        if constexpr (Law::has_rolling_state)
-            for (int s = 0; s < old_live; ++s) old_rolling[s] = M.rolling_spring[rs0 + s];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = M.lin[grp - M.linear_base];
         Vec3 f_sum{}, t_sum{};
         for (int c = 0; c < count; ++c) {
             const std::size_t slot = s0 + static_cast<std::size_t>(c);
-            const Vec3 n = wall.rotation * found[c].normal;
-            int best = -1;
-            double best_dot = kMeshHandoverCosine;
-            for (int s = 0; s < old_live; ++s) {
-                const double d = dot(n, old_normal[s]);
-                if (!taken[s] && d > best_dot) best = s, best_dot = d;
-            }
-            Vec3 xi{};
-            NormalState state{};
-            Vec3 rolling{};
-            if (best >= 0) {
-                taken[best] = true, xi = old_xi[best];
-                if constexpr (Law::has_normal_state) state = old_state[best];
-                if constexpr (Law::has_rolling_state) rolling = old_rolling[best];
-            }
-            const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, n, r - found[c].distance);
+            const Vec3& n = found.normal[c];
+            Vec3 xi = found.xi[c];
+            NormalState state = found.state[c];
+            Vec3 rolling = found.rolling[c];
+            const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, n, r - found.found[c].distance);
             const Vec3 contact_point = x + g.lever_i * n;
             [[maybe_unused]] ContactAudit audit;
             const ContactResult res =
@@ -427,7 +455,7 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
             M.xi[slot] = xi;
             M.normal[slot] = n;
             M.overlap[slot] = g.overlap;
-            M.triangle[slot] = found[c].triangle;
+            M.triangle[slot] = found.found[c].triangle;
             M.slot_force[slot] = res.force_i;
             M.slot_torque[slot] = res.torque_i;
             M.slot_point[slot] = contact_point;

@@ -442,6 +442,91 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
     return m_end;
 }
 
+// Contacts with a rigid wall (the wall and mesh passes) as columns: per
+// contact its ContactGeometry's fields, the caller's Extra more values, its
+// slot and its material pair. The last block is padded with copies of the
+// last row, computed but never stored.
+template <int Extra>
+struct WallColumns {
+    enum {
+        Nx,
+        Ny,
+        Nz,
+        Overlap,
+        Vx,
+        Vy,
+        Vz,
+        RateCorrection,
+        Lever,
+        Radius,
+        Mass,
+        Sx,
+        Sy,
+        Sz,
+        kGeometry
+    };
+    std::vector<double> column[kGeometry + Extra];
+    std::vector<std::uint32_t> slot;
+    std::vector<int> pair_index;
+
+    void clear() {
+        for (auto& c : column) c.clear();
+        slot.clear();
+        pair_index.clear();
+    }
+    void push(const ContactGeometry& g, std::uint32_t s, int pair,
+              const double (&extra)[Extra > 0 ? Extra : 1]) {
+        const double row[kGeometry] = {g.normal.x,
+                                       g.normal.y,
+                                       g.normal.z,
+                                       g.overlap,
+                                       g.contact_velocity.x,
+                                       g.contact_velocity.y,
+                                       g.contact_velocity.z,
+                                       g.normal_rate_correction,
+                                       g.lever_i,
+                                       g.radius_i,
+                                       g.m_eff,
+                                       g.spin_i.x,
+                                       g.spin_i.y,
+                                       g.spin_i.z};
+        for (int c = 0; c < kGeometry; ++c) column[c].push_back(row[c]);
+        for (int c = 0; c < Extra; ++c) column[kGeometry + c].push_back(extra[c]);
+        slot.push_back(s);
+        pair_index.push_back(pair);
+    }
+    // Pads to whole blocks of 8; returns the count of real rows.
+    std::size_t pad() {
+        const std::size_t count = slot.size();
+        while (count > 0 && slot.size() % 8 != 0) {
+            for (auto& c : column) c.push_back(c.back());
+            slot.push_back(slot.back());
+            pair_index.push_back(pair_index.back());
+        }
+        return count;
+    }
+    GRIST_AVX512 D8 lanes(int c, std::size_t m) const {
+        return D8{_mm512_loadu_pd(column[c].data() + m)};
+    }
+    // Rows [m, m + 8) as the law's geometry: R* = R_i, m* = m_i, no second body.
+    GRIST_AVX512 GeometryLanes geometry(std::size_t m) const {
+        GeometryLanes g;
+        g.normal = {lanes(Nx, m), lanes(Ny, m), lanes(Nz, m)};
+        g.overlap = lanes(Overlap, m);
+        g.contact_velocity = {lanes(Vx, m), lanes(Vy, m), lanes(Vz, m)};
+        g.normal_rate_correction = lanes(RateCorrection, m);
+        g.lever_i = lanes(Lever, m);
+        g.lever_j = splat(0.0);
+        g.radius_i = lanes(Radius, m);
+        g.radius_j = splat(0.0);
+        g.r_eff = g.radius_i;
+        g.m_eff = lanes(Mass, m);
+        g.spin_i = {lanes(Sx, m), lanes(Sy, m), lanes(Sz, m)};
+        g.spin_j = {splat(0.0), splat(0.0), splat(0.0)};
+        return g;
+    }
+};
+
 // The particle-wall batch of wall_batch for the same laws: the geometry of
 // each contact (the wall's feature distance, wall_contact_geometry) stays
 // scalar and goes into columns, then law_lanes runs over eight columns'
@@ -459,31 +544,8 @@ double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_
     const std::uint32_t kb = begin + static_cast<std::uint32_t>(std::uint64_t{span} * tid / team);
     const std::uint32_t ke =
         begin + static_cast<std::uint32_t>(std::uint64_t{span} * (tid + 1) / team);
-    // Columns of the touching contacts: normal (3), overlap, contact velocity
-    // (3), normal-rate correction, lever, radius, mass, spin (3).
-    enum Column {
-        Nx,
-        Ny,
-        Nz,
-        Overlap,
-        Vx,
-        Vy,
-        Vz,
-        RateCorrection,
-        Lever,
-        Radius,
-        Mass,
-        Sx,
-        Sy,
-        Sz,
-        kColumns
-    };
-    static thread_local std::vector<double> columns[kColumns];
-    static thread_local std::vector<std::uint32_t> slots;
-    static thread_local std::vector<int> pair_index;
-    for (auto& c : columns) c.clear();
-    slots.clear();
-    pair_index.clear();
+    static thread_local WallColumns<0> rows;
+    rows.clear();
     for (std::uint32_t k = kb; k < ke; ++k) {
         const std::uint32_t p = W.particle[k];
         const Wall& wall = ctx.walls[W.wall[k]];
@@ -498,52 +560,17 @@ double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_
             continue;
         }
         const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, fd.normal, overlap);
-        const double row[kColumns] = {g.normal.x,
-                                      g.normal.y,
-                                      g.normal.z,
-                                      g.overlap,
-                                      g.contact_velocity.x,
-                                      g.contact_velocity.y,
-                                      g.contact_velocity.z,
-                                      g.normal_rate_correction,
-                                      g.lever_i,
-                                      g.radius_i,
-                                      g.m_eff,
-                                      g.spin_i.x,
-                                      g.spin_i.y,
-                                      g.spin_i.z};
-        for (int c = 0; c < kColumns; ++c) columns[c].push_back(row[c]);
-        slots.push_back(k);
-        pair_index.push_back(static_cast<int>(P.material[p] * nmat + wall.material));
+        rows.push(g, k, static_cast<int>(P.material[p] * nmat + wall.material), {0.0});
     }
-    const std::size_t count = slots.size();
+    const std::size_t count = rows.pad();
     if (count == 0) return 0.0;
-    // Pad to whole blocks with copies of the last contact (computed, not stored).
-    while (slots.size() % 8 != 0) {
-        for (auto& c : columns) c.push_back(c.back());
-        slots.push_back(slots.back());
-        pair_index.push_back(pair_index.back());
-    }
     const D8 dt = splat(ctx.history_dt);
     __m512d ratio8 = _mm512_set1_pd(0.0);
-    for (std::size_t m = 0; m < slots.size(); m += 8) {
-        auto column = [&](int c) { return D8{_mm512_loadu_pd(columns[c].data() + m)}; };
-        GeometryLanes g;
-        g.normal = {column(Nx), column(Ny), column(Nz)};
-        g.overlap = column(Overlap);
-        g.contact_velocity = {column(Vx), column(Vy), column(Vz)};
-        g.normal_rate_correction = column(RateCorrection);
-        g.lever_i = column(Lever);
-        g.lever_j = splat(0.0);
-        g.radius_i = column(Radius);
-        g.radius_j = splat(0.0);
-        g.r_eff = g.radius_i;  // R* = R_i, m* = m_i against a rigid wall
-        g.m_eff = column(Mass);
-        g.spin_i = {column(Sx), column(Sy), column(Sz)};
-        g.spin_j = {splat(0.0), splat(0.0), splat(0.0)};
-        const std::uint32_t* lk = slots.data() + m;
+    for (std::size_t m = 0; m < rows.slot.size(); m += 8) {
+        const GeometryLanes g = rows.geometry(m);
+        const std::uint32_t* lk = rows.slot.data() + m;
         const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lk));
-        const ParamLanes param(params, pair_index.data() + m);
+        const ParamLanes param(params, rows.pair_index.data() + m);
         const LawLanes r = law_lanes<N, R, true>(g, contact_inputs<N>(W, k),
                                                  load_lanes(W.xi.data(), lk), dt, param);
         const int valid = static_cast<int>(std::min<std::size_t>(8, count - m));
@@ -576,6 +603,117 @@ double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_
     _mm512_store_pd(lanes, ratio8);
     double ratio = 0.0;
     for (double r : lanes) ratio = std::max(ratio, r);
+    return ratio;
+}
+
+// The particle-mesh groups of mesh_batch for the same laws: each group's
+// triangle search and spring hand-over stay scalar, in group order; the
+// contacts found go into columns with their handed-over springs and state;
+// law_lanes runs over them eight at a time; then each group's slots and its
+// force and torque sums are written in the scalar order. Orphaned like the
+// loop it replaces: chunks of 64 groups shared by the team.
+template <NormalLaw N, RollingLaw R>
+double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
+                         std::uint32_t end) {
+    using Law = ContactLaw<N, R>;
+    const ParticleStore& P = ctx.particles;
+    const PairParams* params = ctx.table.data();
+    const std::size_t nmat = ctx.table.material_count();
+    constexpr bool kState = N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis;
+    // The handed-over spring (3) and state (2), the linear spring's k and c.
+    using Rows = WallColumns<7>;
+    enum { Xx = Rows::kGeometry, Xy, Xz, StateA, StateB, Stiffness, Damping };
+    static thread_local Rows rows;
+    constexpr std::uint32_t kChunk = 64;
+    const D8 dt = splat(ctx.history_dt);
+    double ratio = 0.0;
+#pragma omp for schedule(dynamic, 1) nowait
+    for (std::uint32_t chunk = begin; chunk < end; chunk += kChunk) {
+        const std::uint32_t chunk_end = std::min(end, chunk + kChunk);
+        rows.clear();
+        // 1. Search and hand over, group by group (mesh_batch).
+        for (std::uint32_t grp = chunk; grp < chunk_end; ++grp) {
+            const std::uint32_t p = M.particle[grp];
+            const Wall& wall = ctx.walls[M.wall[grp]];
+            const Vec3& x = P.position[p];
+            const double r = P.radius[p];
+            const MeshGroupContacts<Law> found = mesh_group_contacts<Law>(M, grp, wall, x, r);
+            const int count = found.count;
+            const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
+            const std::size_t ns0 =
+                static_cast<std::size_t>(grp - M.normal_state_base) * kMeshSlots;
+            LinearCoefficients lin{};
+            if constexpr (N == NormalLaw::LinearSpring) lin = M.lin[grp - M.linear_base];
+            const int pidx = static_cast<int>(P.material[p] * nmat + wall.material);
+            for (int c = 0; c < count; ++c) {
+                const std::size_t slot = s0 + static_cast<std::size_t>(c);
+                const Vec3& n = found.normal[c];
+                const Vec3& xi = found.xi[c];
+                const NormalState& state = found.state[c];
+                const ContactGeometry g =
+                    wall_contact_geometry<Law>(P, p, wall, n, r - found.found[c].distance);
+                M.normal[slot] = n;
+                M.overlap[slot] = g.overlap;
+                M.triangle[slot] = found.found[c].triangle;
+                M.slot_point[slot] = x + g.lever_i * n;
+                rows.push(g, static_cast<std::uint32_t>(slot), pidx,
+                          {xi.x, xi.y, xi.z, state.a, state.b, lin.stiffness, lin.damping});
+            }
+            for (int s = count; s < kMeshSlots; ++s) {
+                M.xi[s0 + s] = Vec3{};
+                M.overlap[s0 + s] = 0.0;
+                if constexpr (kState) M.normal_state[ns0 + s] = NormalState{};
+            }
+            M.live[grp] = static_cast<std::uint8_t>(count);
+        }
+        const std::size_t count = rows.pad();
+        if (count == 0) {
+            for (std::uint32_t grp = chunk; grp < chunk_end; ++grp)
+                M.force[grp] = M.torque[grp] = Vec3{};
+            continue;
+        }
+        // 2. The law, eight contacts at a time; results into the slots.
+        for (std::size_t m = 0; m < rows.slot.size(); m += 8) {
+            auto column = [&](int c) { return rows.lanes(c, m); };
+            const GeometryLanes g = rows.geometry(m);
+            const ContactInputs in{column(Stiffness), column(Damping), column(StateA),
+                                   column(StateB)};
+            const ParamLanes param(params, rows.pair_index.data() + m);
+            const LawLanes r =
+                law_lanes<N, R, true>(g, in, V8{column(Xx), column(Xy), column(Xz)}, dt, param);
+            alignas(64) double out[10][8];
+            const D8* parts[10] = {&r.force_i.x,  &r.force_i.y,  &r.force_i.z, &r.torque_i.x,
+                                   &r.torque_i.y, &r.torque_i.z, &r.xi.x,      &r.xi.y,
+                                   &r.xi.z,       &r.state_a};
+            for (int c = 0; c < (kState ? 10 : 9); ++c) _mm512_store_pd(out[c], parts[c]->v);
+            const int valid = static_cast<int>(std::min<std::size_t>(8, count - m));
+            for (int L = 0; L < valid; ++L) {
+                const std::uint32_t slot = rows.slot[m + static_cast<std::size_t>(L)];
+                M.slot_force[slot] = Vec3{out[0][L], out[1][L], out[2][L]};
+                M.slot_torque[slot] = Vec3{out[3][L], out[4][L], out[5][L]};
+                M.xi[slot] = Vec3{out[6][L], out[7][L], out[8][L]};
+                if constexpr (kState) {
+                    const std::size_t grp = slot / kMeshSlots;
+                    NormalState& st = M.normal_state[(grp - M.normal_state_base) * kMeshSlots +
+                                                     slot % kMeshSlots];
+                    st = NormalState{out[9][L],
+                                     N == NormalLaw::RockyHysteresis ? M.overlap[slot] : 0.0, 0.0};
+                }
+                ratio = std::max(ratio, M.overlap[slot] / P.radius[M.particle[slot / kMeshSlots]]);
+            }
+        }
+        // 3. Each group's sums over its slots, in slot order (mesh_batch).
+        for (std::uint32_t grp = chunk; grp < chunk_end; ++grp) {
+            Vec3 f_sum{}, t_sum{};
+            const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
+            for (int s = 0; s < M.live[grp]; ++s) {
+                f_sum += M.slot_force[s0 + s];
+                t_sum += M.slot_torque[s0 + s];
+            }
+            M.force[grp] = f_sum;
+            M.torque[grp] = t_sum;
+        }
+    }
     return ratio;
 }
 
@@ -642,6 +780,9 @@ std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C,
     return k_end;
 }
 
+#define GRIST_MESH_BATCH(N, R)                                                                  \
+    template double mesh_batch_avx512<N, R>(const KernelContext&, MeshContacts&, std::uint32_t, \
+                                            std::uint32_t);
 #define GRIST_WALL_BATCH(N, R)                                                                  \
     template double wall_batch_avx512<N, R>(const KernelContext&, WallContacts&, std::uint32_t, \
                                             std::uint32_t);
@@ -650,22 +791,31 @@ std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C,
         const KernelContext&, PairContacts&, std::uint32_t, std::uint32_t, Vec3*, Vec3*, double&);
 GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::None)
 GRIST_WALL_BATCH(NormalLaw::HertzMindlin, RollingLaw::None)
+GRIST_MESH_BATCH(NormalLaw::HertzMindlin, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::HertzMindlin, RollingLaw::Cdt)
 GRIST_WALL_BATCH(NormalLaw::HertzMindlin, RollingLaw::Cdt)
+GRIST_MESH_BATCH(NormalLaw::HertzMindlin, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::None)
 GRIST_WALL_BATCH(NormalLaw::LinearSpring, RollingLaw::None)
+GRIST_MESH_BATCH(NormalLaw::LinearSpring, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::LinearSpring, RollingLaw::Cdt)
 GRIST_WALL_BATCH(NormalLaw::LinearSpring, RollingLaw::Cdt)
+GRIST_MESH_BATCH(NormalLaw::LinearSpring, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::None)
 GRIST_WALL_BATCH(NormalLaw::HystereticSpring, RollingLaw::None)
+GRIST_MESH_BATCH(NormalLaw::HystereticSpring, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::HystereticSpring, RollingLaw::Cdt)
 GRIST_WALL_BATCH(NormalLaw::HystereticSpring, RollingLaw::Cdt)
+GRIST_MESH_BATCH(NormalLaw::HystereticSpring, RollingLaw::Cdt)
 GRIST_LAW_PASS(NormalLaw::RockyHysteresis, RollingLaw::None)
 GRIST_WALL_BATCH(NormalLaw::RockyHysteresis, RollingLaw::None)
+GRIST_MESH_BATCH(NormalLaw::RockyHysteresis, RollingLaw::None)
 GRIST_LAW_PASS(NormalLaw::RockyHysteresis, RollingLaw::Cdt)
 GRIST_WALL_BATCH(NormalLaw::RockyHysteresis, RollingLaw::Cdt)
+GRIST_MESH_BATCH(NormalLaw::RockyHysteresis, RollingLaw::Cdt)
 #undef GRIST_LAW_PASS
 #undef GRIST_WALL_BATCH
+#undef GRIST_MESH_BATCH
 
 #undef GRIST_AVX512
 #pragma GCC diagnostic pop

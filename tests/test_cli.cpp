@@ -642,26 +642,29 @@ TEST_F(Cli, ResultsDoNotDependOnTheThreadCount) {
 }
 
 // --no-simd runs the scalar contact kernels; the AVX-512 ones (where the CPU
-// has them) must give the same bits: the rotating drum of the catalogue
-// (Hertz-Mindlin with CDT, a rotating cylinder wall with caps), 0.05 s.
+// has them) must give the same bits. Two catalogue scenes: the rotating drum
+// (Hertz-Mindlin with CDT, a rotating cylinder wall with caps, 0.05 s) and
+// the paddle blender (a turning mesh impeller in a mesh bowl, 0.03 s).
 TEST_F(Cli, NoSimdGivesTheSameBits) {
-    const std::string drum = std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/rotating_drum.yaml";
-    const fs::path simd = dir_ / "simd", scalar = dir_ / "scalar";
-    const std::vector<std::string> common{"--quiet", "--threads", "1", "--set", "time.duration=0.05",
-                                          "--set", "output.plot=false"};
-    std::vector<std::string> a{"run", drum, "--out", simd.string()};
-    std::vector<std::string> b{"run", drum, "--out", scalar.string(), "--no-simd"};
-    a.insert(a.end(), common.begin(), common.end());
-    b.insert(b.end(), common.begin(), common.end());
-    Result r = grist(a);
-    ASSERT_EQ(r.code, 0) << r.err;
-    r = grist(b);
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_NE(read_text(scalar / "summary.json").find("\"simd_kernels\": false"), std::string::npos);
-    EXPECT_GT(json_number(read_text(simd / "summary.json"), "max_overlap_over_radius"), 0.0);
-    EXPECT_TRUE(read_text(simd / "final_particles.csv") == read_text(scalar / "final_particles.csv"));
-    EXPECT_TRUE(read_text(simd / "walls.csv") == read_text(scalar / "walls.csv"));
-    EXPECT_TRUE(read_text(simd / "series.csv") == read_text(scalar / "series.csv"));
+    for (auto [name, duration] : {std::pair{"rotating_drum", "0.05"}, std::pair{"paddle_blender", "0.03"}}) {
+        const std::string scene = std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/" + name + ".yaml";
+        const fs::path simd = dir_ / (std::string(name) + "_simd"), scalar = dir_ / (std::string(name) + "_scalar");
+        const std::vector<std::string> common{"--quiet", "--threads", "1", "--set",
+                                              std::string("time.duration=") + duration, "--set", "output.plot=false"};
+        std::vector<std::string> a{"run", scene, "--out", simd.string()};
+        std::vector<std::string> b{"run", scene, "--out", scalar.string(), "--no-simd"};
+        a.insert(a.end(), common.begin(), common.end());
+        b.insert(b.end(), common.begin(), common.end());
+        Result r = grist(a);
+        ASSERT_EQ(r.code, 0) << r.err;
+        r = grist(b);
+        ASSERT_EQ(r.code, 0) << r.err;
+        EXPECT_NE(read_text(scalar / "summary.json").find("\"simd_kernels\": false"), std::string::npos);
+        EXPECT_GT(json_number(read_text(simd / "summary.json"), "max_overlap_over_radius"), 0.0) << name;
+        EXPECT_TRUE(read_text(simd / "final_particles.csv") == read_text(scalar / "final_particles.csv")) << name;
+        EXPECT_TRUE(read_text(simd / "walls.csv") == read_text(scalar / "walls.csv")) << name;
+        EXPECT_TRUE(read_text(simd / "series.csv") == read_text(scalar / "series.csv")) << name;
+    }
 }
 
 TEST_F(Cli, ParticleFileSourceIsRead) {
