@@ -281,15 +281,16 @@ inline double wall_work(const Wall& wall, const Vec3& x, const ContactGeometry& 
                  dot(rolling_torque, wall.angular_velocity_now));
 }
 
+// wall_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
+// the same bits.
+template <NormalLaw N, RollingLaw R>
+double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin, std::uint32_t end);
+
 // Particle-wall batch [begin, end), called by every thread of a team (or
 // outside any parallel region). The wall is rigid (R* = R_i, m* = m_i)
 // and moves with its prescribed velocity field.
 // Audit: as pair_range, plus the wall's work on the particle,
 // F . v_wall(contact point) dt + rolling torque . omega_wall dt.
-// wall_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
-// the same bits.
-template <NormalLaw N, RollingLaw R>
-double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin, std::uint32_t end);
 
 template <class Law, bool Audit = false>
 double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
@@ -393,6 +394,11 @@ inline MeshGroupContacts<Law> mesh_group_contacts(const MeshContacts& M, std::ui
     return out;
 }
 
+// mesh_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
+// the same bits.
+template <NormalLaw N, RollingLaw R>
+double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin, std::uint32_t end);
+
 // Particle-mesh groups [begin, end): each group finds its contacts among its
 // candidate triangles (counted once, geometry/sphere_mesh.hpp), hands the
 // springs of the previous step's contacts over by normal direction, and runs
@@ -400,10 +406,6 @@ inline MeshGroupContacts<Law> mesh_group_contacts(const MeshContacts& M, std::ui
 // m* = m_i). Results go to the group's slots; the particle adds the group
 // sum later, in row order.
 // Audit: as wall_batch, per slot (MeshContacts::audit).
-// mesh_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
-// the same bits.
-template <NormalLaw N, RollingLaw R>
-double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin, std::uint32_t end);
 
 template <class Law, bool Audit = false>
 double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,

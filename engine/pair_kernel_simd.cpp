@@ -145,6 +145,15 @@ GRIST_AVX512 D8 gather_param(const PairParams* params, std::size_t offset,
                   index_in_doubles);
 }
 
+// The largest of eight non-negative ratios (as std::max over the lanes from 0).
+GRIST_AVX512 double largest_lane(__m512d v) {
+    alignas(64) double lanes[8];
+    _mm512_store_pd(lanes, v);
+    double largest = 0.0;
+    for (double r : lanes) largest = std::max(largest, r);
+    return largest;
+}
+
 // CDT's unit_above (ContactLaw::unit_above): w / |w| for |w|^2 > 1e-24, else 0.
 GRIST_AVX512 V8 unit_above(const V8& w) {
     const D8 w2 = dot(w, w);
@@ -436,9 +445,7 @@ std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::ui
             }
         }
     }
-    alignas(64) double lanes[8];
-    _mm512_store_pd(lanes, ratio8);
-    for (double r : lanes) ratio = std::max(ratio, r);
+    ratio = std::max(ratio, largest_lane(ratio8));
     return m_end;
 }
 
@@ -599,11 +606,7 @@ double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_
             }
         }
     }
-    alignas(64) double lanes[8];
-    _mm512_store_pd(lanes, ratio8);
-    double ratio = 0.0;
-    for (double r : lanes) ratio = std::max(ratio, r);
-    return ratio;
+    return largest_lane(ratio8);
 }
 
 // The particle-mesh groups of mesh_batch for the same laws: each group's
