@@ -402,7 +402,8 @@ BodyId RigidWorld::add_body(const BodySpec& spec) {
         // silently vanishes and a free spin keeps w instead of I w. Such
         // bodies use Bullet's explicit gyroscopic torque, which needs no
         // solve (first order in the step, like the implicit one).
-        const double moment_product = principal_moments.x() * principal_moments.y() * principal_moments.z();
+        const double moment_product =
+            principal_moments.x() * principal_moments.y() * principal_moments.z();
         if (moment_product < 1e3 * DBL_EPSILON)
             rigid.setFlags((rigid.getFlags() & ~BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY) |
                            BT_ENABLE_GYROSCOPIC_FORCE_EXPLICIT);

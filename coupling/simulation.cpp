@@ -40,12 +40,13 @@ bool Simulation::step() {
     // the travel with that force, the travel reverses from this instant (a
     // translation of -2 v from now on, so the pose stays continuous).
     for (Wall& w : dem.walls) {
-        if (w.reverse_at_force <= 0.0 || w.reversed_at >= 0.0 || dem.time < w.reverse_after) continue;
+        if (w.reverse_at_force <= 0.0 || w.reversed_at >= 0.0 || dem.time < w.reverse_after)
+            continue;
         const Vec3 travel = unit_or_zero(w.reverse_velocity);
         if (-dot(w.force, travel) >= w.reverse_at_force) {
             w.reversed_at = dem.time;
-            w.profile.add(MotionTerm::translation(-2.0 * w.reverse_velocity).active_between(
-                dem.time, std::numeric_limits<double>::infinity()));
+            w.profile.add(MotionTerm::translation(-2.0 * w.reverse_velocity)
+                              .active_between(dem.time, std::numeric_limits<double>::infinity()));
         }
     }
     if (!links.empty())

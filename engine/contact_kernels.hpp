@@ -48,8 +48,8 @@ struct StateRefs {
 };
 
 template <class Law, class List>
-inline StateRefs state_refs(List& L, std::size_t normal_index, std::size_t rolling_index, NormalState& local_state,
-                            Vec3& local_rolling) {
+inline StateRefs state_refs(List& L, std::size_t normal_index, std::size_t rolling_index,
+                            NormalState& local_state, Vec3& local_rolling) {
     StateRefs s{&local_state, &local_rolling};
     if constexpr (Law::has_normal_state) s.normal = &L.normal_state[normal_index];
     if constexpr (Law::has_rolling_state) s.rolling = &L.rolling_spring[rolling_index];
@@ -58,7 +58,8 @@ inline StateRefs state_refs(List& L, std::size_t normal_index, std::size_t rolli
 
 // A contact that ended forgets its extra state (force-laws.md section 5 rule 3).
 template <class Law, class List>
-inline void reset_state_unless(List& L, std::size_t normal_index, std::size_t rolling_index, double keep) {
+inline void reset_state_unless(List& L, std::size_t normal_index, std::size_t rolling_index,
+                               double keep) {
     if constexpr (Law::has_normal_state) {
         NormalState& st = L.normal_state[normal_index];
         st.a *= keep;
@@ -80,28 +81,28 @@ inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
 // CDT rolling resistance, the Mindlin
 // tangential spring, no cohesion. It gives the same bits as pair_law_pass.
 template <class Law>
-inline constexpr bool kHasSimdLawPass = (Law::normal_law == NormalLaw::HertzMindlin ||
-                                         Law::normal_law == NormalLaw::LinearSpring ||
-                                         (Law::normal_law == NormalLaw::HystereticSpring &&
-                                          kHystereticLimitIncludesDamping) ||
-                                         Law::normal_law == NormalLaw::RockyHysteresis) &&
-                                        (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
-                                        Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive &&
-                                        !Law::adhesive;
+inline constexpr bool kHasSimdLawPass =
+    (Law::normal_law == NormalLaw::HertzMindlin || Law::normal_law == NormalLaw::LinearSpring ||
+     (Law::normal_law == NormalLaw::HystereticSpring && kHystereticLimitIncludesDamping) ||
+     Law::normal_law == NormalLaw::RockyHysteresis) &&
+    (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
+    Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive && !Law::adhesive;
 
 // compact_touching's candidate test over the whole blocks of 8 of [lo, hi),
 // AVX-512 (pair_kernel_simd.cpp), for laws acting only in contact: appends
 // to C.touching from `count` (updated) and returns where it stopped. The
 // same bits and list as the scalar loop.
-std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi,
-                                      std::uint32_t& count, bool reset_normal_state, bool reset_rolling_state);
+std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
+                                      std::uint32_t hi, std::uint32_t& count,
+                                      bool reset_normal_state, bool reset_rolling_state);
 
 // Pass 1 of pair_range: tests every candidate of [lo, hi), writes the
 // touching ones' indices to C.touching[lo, count) in list order and returns
 // count; a candidate that no longer touches forgets its history (force-laws.md
 // section 5 rule 3) and reads overlap 0.
 template <class Law, bool Audit = false>
-std::uint32_t compact_touching(const KernelContext& ctx, PairContacts& C, std::uint32_t lo, std::uint32_t hi) {
+std::uint32_t compact_touching(const KernelContext& ctx, PairContacts& C, std::uint32_t lo,
+                               std::uint32_t hi) {
     const ParticleStore& P = ctx.particles;
     const Vec3* x = P.position.data();
     const double* rad = P.radius.data();
@@ -113,7 +114,8 @@ std::uint32_t compact_touching(const KernelContext& ctx, PairContacts& C, std::u
     std::uint32_t k = lo;
     if constexpr (!Audit && !Law::has_range)
         if (ctx.simd)
-            k = compact_touching_avx512(ctx, C, lo, hi, count, Law::has_normal_state, Law::has_rolling_state);
+            k = compact_touching_avx512(ctx, C, lo, hi, count, Law::has_normal_state,
+                                        Law::has_rolling_state);
     for (; k < hi; ++k) {
         const std::uint32_t i = C.i[k], j = C.j[k];
         double rsum = rad[i] + rad[j];
@@ -123,7 +125,8 @@ std::uint32_t compact_touching(const KernelContext& ctx, PairContacts& C, std::u
             // is gap^3 < c^3 R* (also true for every overlap, gap < 0), which
             // costs a square root instead of a cube root per candidate.
             const double gap = std::sqrt(norm2(x[j] - x[i])) - rsum;
-            touch = gap * gap * gap < params[mat[i] * nmat + mat[j]].jkr_range_cubed_per_radius * (rad[i] * rad[j] / rsum);
+            touch = gap * gap * gap < params[mat[i] * nmat + mat[j]].jkr_range_cubed_per_radius *
+                                          (rad[i] * rad[j] / rsum);
         } else {
             // Laws acting beyond contact (Rocky adhesion) reach a gap up to their range.
             if constexpr (Law::has_range)
@@ -163,8 +166,8 @@ inline PairKernelFields pair_kernel_fields(const ParticleStore& P) {
 // Pass 2 of pair_range: the law over the touching pairs C.touching[m_lo,
 // m_hi), in that order; returns the largest delta / R_min.
 template <class Law, bool Audit = false>
-double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo, std::uint32_t m_hi,
-                     Vec3* force, Vec3* torque) {
+double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
+                     std::uint32_t m_hi, Vec3* force, Vec3* torque) {
     const auto [x, v, w, hk, rad, mass, mat] = pair_kernel_fields(ctx.particles);
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
@@ -185,7 +188,8 @@ double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_
         g.lever_i = rad[i] - 0.5 * g.overlap;
         g.lever_j = rad[j] - 0.5 * g.overlap;
         // v_c = (v_i + w_i x r_ic) - (v_j + w_j x r_jc), r_ic = lever_i n, r_jc = -lever_j n
-        g.contact_velocity = (v[i] + g.lever_i * cross(w[i], n)) - (v[j] - g.lever_j * cross(w[j], n));
+        g.contact_velocity =
+            (v[i] + g.lever_i * cross(w[i], n)) - (v[j] - g.lever_j * cross(w[j], n));
         g.normal_rate_correction = dot(hk[i] - hk[j], n);
         g.r_eff = rad[i] * rad[j] / rsum;
         g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
@@ -196,12 +200,13 @@ double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_
         const PairParams& pp = params[mat[i] * nmat + mat[j]];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = C.lin[k - C.linear_base];
-        if constexpr (Law::has_rolling_state) g.rolling_inertia = epsd_inertia(mass[i], rad[i], mass[j], rad[j]);
+        if constexpr (Law::has_rolling_state)
+            g.rolling_inertia = epsd_inertia(mass[i], rad[i], mass[j], rad[j]);
         if constexpr (Law::adhesive) g.mass_min = std::min(mass[i], mass[j]);
         NormalState local_state;
         Vec3 local_rolling;
-        const StateRefs st =
-            state_refs<Law>(C, k - C.normal_state_base, k - C.rolling_base, local_state, local_rolling);
+        const StateRefs st = state_refs<Law>(C, k - C.normal_state_base, k - C.rolling_base,
+                                             local_state, local_rolling);
         [[maybe_unused]] ContactAudit* audit = nullptr;
         if constexpr (Audit) audit = &C.audit[k];
         const ContactResult r =
@@ -221,8 +226,8 @@ double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_
 // `ratio` takes the largest delta / R_min seen. Only for kHasSimdLawPass laws
 // and when simd_kernels_supported().
 template <NormalLaw N, RollingLaw R>
-std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo, std::uint32_t m_hi,
-                              Vec3* force, Vec3* torque, double& ratio);
+std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
+                              std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio);
 
 // Audit = true (energy audit on, energy_audit.hpp) also writes each
 // contact's energy terms to the list's `audit` array (sized by the caller);
@@ -235,7 +240,8 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
     std::uint32_t m = lo;
     if constexpr (!Audit && kHasSimdLawPass<Law>)
         if (ctx.simd)
-            m = law_pass_avx512<Law::normal_law, Law::rolling_law>(ctx, C, lo, count, force, torque, ratio);
+            m = law_pass_avx512<Law::normal_law, Law::rolling_law>(ctx, C, lo, count, force, torque,
+                                                                   ratio);
     ratio = std::max(ratio, pair_law_pass<Law, Audit>(ctx, C, m, count, force, torque));
     return {ratio, count - lo};
 }
@@ -246,8 +252,8 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
 // velocity field plus its conveyor velocity; rolling resistance acts on the
 // rotation relative to the wall. Shared by analytic walls and meshes.
 template <class Law>
-inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32_t p, const Wall& wall,
-                                             const Vec3& n, double overlap) {
+inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32_t p,
+                                             const Wall& wall, const Vec3& n, double overlap) {
     const double r = P.radius[p];
     ContactGeometry g;
     g.normal = n;
@@ -257,7 +263,8 @@ inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32
     const Vec3 contact_point = P.position[p] + g.lever_i * n;
     g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], n) -
                          wall.contact_velocity_at(contact_point, n);
-    g.normal_rate_correction = dot(P.half_kick[p], n);  // the wall's velocity is already that of t + dt
+    g.normal_rate_correction =
+        dot(P.half_kick[p], n);  // the wall's velocity is already that of t + dt
     g.r_eff = r;
     g.m_eff = P.mass[p];
     g.radius_i = r;
@@ -284,7 +291,8 @@ inline double wall_work(const Wall& wall, const Vec3& x, const ContactGeometry& 
 // wall_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
 // the same bits.
 template <NormalLaw N, RollingLaw R>
-double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin, std::uint32_t end);
+double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
+                         std::uint32_t end);
 
 // Particle-wall batch [begin, end), called by every thread of a team (or
 // outside any parallel region). The wall is rigid (R* = R_i, m* = m_i)
@@ -296,7 +304,8 @@ template <class Law, bool Audit = false>
 double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
                   std::uint32_t end) {
     if constexpr (!Audit && kHasSimdLawPass<Law>)
-        if (ctx.simd) return wall_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, W, begin, end);
+        if (ctx.simd)
+            return wall_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, W, begin, end);
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
@@ -329,8 +338,8 @@ double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[k - W.linear_base];
         NormalState local_state;
         Vec3 local_rolling;
-        const StateRefs st =
-            state_refs<Law>(W, k - W.normal_state_base, k - W.rolling_base, local_state, local_rolling);
+        const StateRefs st = state_refs<Law>(W, k - W.normal_state_base, k - W.rolling_base,
+                                             local_state, local_rolling);
         [[maybe_unused]] ContactAudit audit;
         const ContactResult res =
             Law::template apply<Audit>(pp, g, dt, lin, W.xi[k], *st.normal, *st.rolling, &audit);
@@ -362,14 +371,15 @@ struct MeshGroupContacts {
 };
 
 template <class Law>
-inline MeshGroupContacts<Law> mesh_group_contacts(const MeshContacts& M, std::uint32_t grp, const Wall& wall,
-                                                  const Vec3& x, double query_radius) {
+inline MeshGroupContacts<Law> mesh_group_contacts(const MeshContacts& M, std::uint32_t grp,
+                                                  const Wall& wall, const Vec3& x,
+                                                  double query_radius) {
     MeshGroupContacts<Law> out;
     const Vec3 c_body = wall.rotation.transpose_times(x - wall.origin);
     const std::uint32_t cb = M.candidate_begin[grp];
     out.count = geometry::sphere_mesh_contacts(*wall.mesh, M.candidate.data() + cb,
-                                               static_cast<int>(M.candidate_begin[grp + 1] - cb), c_body,
-                                               query_radius, out.found, kMeshSlots);
+                                               static_cast<int>(M.candidate_begin[grp + 1] - cb),
+                                               c_body, query_radius, out.found, kMeshSlots);
     const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
     // The laws' extra state travels with the spring (slot indices of this group).
     const std::size_t ns0 = static_cast<std::size_t>(grp - M.normal_state_base) * kMeshSlots;
@@ -397,7 +407,8 @@ inline MeshGroupContacts<Law> mesh_group_contacts(const MeshContacts& M, std::ui
 // mesh_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
 // the same bits.
 template <NormalLaw N, RollingLaw R>
-double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin, std::uint32_t end);
+double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
+                         std::uint32_t end);
 
 // Particle-mesh groups [begin, end): each group finds its contacts among its
 // candidate triangles (counted once, geometry/sphere_mesh.hpp), hands the
@@ -411,7 +422,8 @@ template <class Law, bool Audit = false>
 double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
                   std::uint32_t end) {
     if constexpr (!Audit && kHasSimdLawPass<Law>)
-        if (ctx.simd) return mesh_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, M, begin, end);
+        if (ctx.simd)
+            return mesh_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, M, begin, end);
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
@@ -429,7 +441,8 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
         // the overlap r - distance is then negative at a gap.
         double query_radius = r;
         if constexpr (Law::has_range) query_radius = r + Law::range(pp, r);
-        const MeshGroupContacts<Law> found = mesh_group_contacts<Law>(M, grp, wall, x, query_radius);
+        const MeshGroupContacts<Law> found =
+            mesh_group_contacts<Law>(M, grp, wall, x, query_radius);
         const int count = found.count;
         const std::size_t s0 = static_cast<std::size_t>(grp) * kMeshSlots;
         const std::size_t ns0 = static_cast<std::size_t>(grp - M.normal_state_base) * kMeshSlots;
@@ -443,7 +456,8 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
             Vec3 xi = found.xi[c];
             NormalState state = found.state[c];
             Vec3 rolling = found.rolling[c];
-            const ContactGeometry g = wall_contact_geometry<Law>(P, p, wall, n, r - found.found[c].distance);
+            const ContactGeometry g =
+                wall_contact_geometry<Law>(P, p, wall, n, r - found.found[c].distance);
             const Vec3 contact_point = x + g.lever_i * n;
             [[maybe_unused]] ContactAudit audit;
             const ContactResult res =
@@ -481,8 +495,8 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
 
 // The kernel type of law k: its row of kLawSpecs (materials.hpp).
 template <int K>
-using LawOf = ContactLaw<kLawSpecs[K].normal, kLawSpecs[K].rolling, kLawSpecs[K].cohesive, kLawSpecs[K].tangential,
-                         kLawSpecs[K].adhesive>;
+using LawOf = ContactLaw<kLawSpecs[K].normal, kLawSpecs[K].rolling, kLawSpecs[K].cohesive,
+                         kLawSpecs[K].tangential, kLawSpecs[K].adhesive>;
 
 template <LawId L>
 using LawType = LawOf<static_cast<int>(L)>;
@@ -512,7 +526,8 @@ decltype(auto) with_law_index(int law, F&& f, std::integer_sequence<int, K...>) 
 // the law, taken once per batch or range.
 template <class F>
 decltype(auto) with_law(LawId law, F&& f) {
-    return with_law_index(static_cast<int>(law), std::forward<F>(f), std::make_integer_sequence<int, kLawCount>{});
+    return with_law_index(static_cast<int>(law), std::forward<F>(f),
+                          std::make_integer_sequence<int, kLawCount>{});
 }
 
 // `audit` picks the audited kernels (energy audit on): one branch per batch.

@@ -27,17 +27,17 @@ namespace grist {
 
 // Geometry and kinematics of one contact, seen from particle i.
 struct ContactGeometry {
-    Vec3 normal;           // unit, from the centre of i towards j (or the wall)
-    double overlap;        // delta > 0
-    Vec3 contact_velocity; // v_c: velocity of i relative to j at the contact point
-    double r_eff;          // R*
-    double m_eff;          // m*
-    double lever_i;        // |r_ic| = R_i - delta/2
-    double lever_j;        // |r_jc| (0 for walls: the wall reaction is summed separately)
-    double radius_i;       // R_i (CDT lever)
-    double radius_j;       // R_j
-    Vec3 spin_i;           // angular velocity used by the CDT torque on i
-    Vec3 spin_j;           // ... on j
+    Vec3 normal;                   // unit, from the centre of i towards j (or the wall)
+    double overlap;                // delta > 0
+    Vec3 contact_velocity;         // v_c: velocity of i relative to j at the contact point
+    double r_eff;                  // R*
+    double m_eff;                  // m*
+    double lever_i;                // |r_ic| = R_i - delta/2
+    double lever_j;                // |r_jc| (0 for walls: the wall reaction is summed separately)
+    double radius_i;               // R_i (CDT lever)
+    double radius_j;               // R_j
+    Vec3 spin_i;                   // angular velocity used by the CDT torque on i
+    Vec3 spin_j;                   // ... on j
     double rolling_inertia = 0.0;  // I_r of EPSD (force-laws.md 6.2.4); set only for EPSD laws
     double mass_min = 0.0;         // min(m_i, m_j) (wall: m_i); set only for Rocky adhesion (6.13)
     // dot(dv_i - dv_j, n) with dv the particles' opening half kick: the
@@ -64,10 +64,10 @@ struct NormalState {
 
 // What a law returns for one contact.
 struct ContactResult {
-    Vec3 force_i;        // total force on i; j (or the wall) receives -force_i
-    Vec3 torque_i;       // torque on i about its centre
-    Vec3 torque_j;       // torque on j about its centre
-    double normal_force; // F_n (> 0 repulsive), including damping
+    Vec3 force_i;         // total force on i; j (or the wall) receives -force_i
+    Vec3 torque_i;        // torque on i about its centre
+    Vec3 torque_j;        // torque on j about its centre
+    double normal_force;  // F_n (> 0 repulsive), including damping
 };
 
 // Per-contact constants of the linear spring, fixed for a pair of particles
@@ -96,7 +96,8 @@ struct NormalStiffness {
     double normal_damping;     // c_n
     double tangent_stiffness;  // S_t or k_t
     double tangent_damping;    // c_t
-    double repulsive_force = 0.0;  // JKR only: 4 E* a^3 / (3 R*), the friction and rolling reference (6.7)
+    double repulsive_force =
+        0.0;  // JKR only: 4 E* a^3 / (3 R*), the friction and rolling reference (6.7)
 };
 
 template <NormalLaw N>
@@ -200,7 +201,8 @@ struct NormalSlot<NormalLaw::RockyHysteresis> {
         double& s_prev = state.b;
         const double ds = s - s_prev;
         const double f = ds >= 0.0 ? std::min(f_prev + p.rocky_reload_ratio * k_nl * ds, k_nl * s)
-                                   : std::max(f_prev + p.rocky_unload_ratio * k_nl * ds, p.rocky_floor * k_nl * s);
+                                   : std::max(f_prev + p.rocky_unload_ratio * k_nl * ds,
+                                              p.rocky_floor * k_nl * s);
         f_prev = f;
         s_prev = s;
         return {f, 0.0, p.rocky_tangential_ratio * k_nl, 0.0};
@@ -298,8 +300,8 @@ struct NormalSlot<NormalLaw::Jkr> {
         const double a = jkr_contact_radius(p.surface_energy, p.e_star, g.r_eff, g.overlap);
         const double a_h = std::sqrt(g.r_eff * std::max(g.overlap, 0.0));
         const double c_n = p.hm_damping * std::sqrt(2.0 * p.e_star * a_h * g.m_eff);
-        NormalStiffness s{jkr_force(p.surface_energy, p.e_star, g.r_eff, a), c_n, 8.0 * p.g_star * a_h,
-                          c_n * p.hm_stiffness_ratio_sqrt};
+        NormalStiffness s{jkr_force(p.surface_energy, p.e_star, g.r_eff, a), c_n,
+                          8.0 * p.g_star * a_h, c_n * p.hm_stiffness_ratio_sqrt};
         s.repulsive_force = (4.0 * p.e_star / (3.0 * g.r_eff)) * a * a * a;
         return s;
     }
@@ -323,14 +325,15 @@ inline void rotate_onto_plane(Vec3& v, const Vec3& n) {
     if (new2 > 0.0) v *= std::sqrt(old2 / new2);
 }
 
-template <NormalLaw N, RollingLaw R, bool Cohesive = false, TangentialLaw T = TangentialLaw::Mindlin,
-          bool Adhesive = false>
+template <NormalLaw N, RollingLaw R, bool Cohesive = false,
+          TangentialLaw T = TangentialLaw::Mindlin, bool Adhesive = false>
 struct ContactLaw {
     static constexpr NormalLaw normal_law = N;
     static constexpr RollingLaw rolling_law = R;
     static constexpr TangentialLaw tangential_law = T;
     static constexpr bool cohesive = Cohesive;
-    static constexpr bool adhesive = Adhesive;  // Rocky adhesion (6.13), with the Rocky normal law only
+    static constexpr bool adhesive =
+        Adhesive;  // Rocky adhesion (6.13), with the Rocky normal law only
     static_assert(!Adhesive || N == NormalLaw::RockyHysteresis);
     static_assert(T == TangentialLaw::Mindlin || N == NormalLaw::RockyHysteresis);
     static constexpr bool has_normal_state =
@@ -341,10 +344,14 @@ struct ContactLaw {
     // `distance < R_i + R_j + range` for these batches only, and the
     // neighbour lists add the largest range to the skin (System::rebuild).
     static constexpr bool has_range = N == NormalLaw::Jkr || Adhesive;
-    static inline double range([[maybe_unused]] const PairParams& p, [[maybe_unused]] double r_eff) {
-        if constexpr (N == NormalLaw::Jkr) return -jkr_cutoff_overlap(p.surface_energy, p.e_star, r_eff);
-        else if constexpr (Adhesive) return p.adhesion_distance;
-        else return 0.0;
+    static inline double range([[maybe_unused]] const PairParams& p,
+                               [[maybe_unused]] double r_eff) {
+        if constexpr (N == NormalLaw::Jkr)
+            return -jkr_cutoff_overlap(p.surface_energy, p.e_star, r_eff);
+        else if constexpr (Adhesive)
+            return p.adhesion_distance;
+        else
+            return 0.0;
     }
 
     // Updates the tangential displacement `xi` (stored from i's side), the
@@ -366,7 +373,9 @@ struct ContactLaw {
                 s = NormalSlot<N>::eval(p, g, lin, state);
             } else {
                 state.a = state.b = 0.0;
-                s = {0.0, 0.0, p.rocky_tangential_ratio * rocky_loading_stiffness(p, g.radius_i, g.radius_j), 0.0};
+                s = {0.0, 0.0,
+                     p.rocky_tangential_ratio * rocky_loading_stiffness(p, g.radius_i, g.radius_j),
+                     0.0};
             }
         } else {
             s = NormalSlot<N>::eval(p, g, lin, state);
@@ -375,7 +384,8 @@ struct ContactLaw {
         // The dashpot acts on the overlap rate at the force's time t + dt
         // (predicted from the half step); the tangential spring advances with
         // the half-step velocity, the midpoint of the step.
-        const double f_n = s.elastic_force + s.normal_damping * (overlap_rate + g.normal_rate_correction);
+        const double f_n =
+            s.elastic_force + s.normal_damping * (overlap_rate + g.normal_rate_correction);
         const Vec3 v_t = g.contact_velocity - overlap_rate * n;
 
         // force-laws.md 6.1.4 step 1: rotate the stored spring into the current
@@ -399,8 +409,10 @@ struct ContactLaw {
         // section 7); JKR the repulsive part 4 E* a^3/(3 R*) (6.7).
         if constexpr (N == NormalLaw::Jkr) {
             // No tangential spring at a gap (S_t = 0 there, 6.7 with delta_+).
-            if (!(g.overlap > 0.0)) xi = Vec3{};
-            else xi += dt * v_t;
+            if (!(g.overlap > 0.0))
+                xi = Vec3{};
+            else
+                xi += dt * v_t;
         } else {
             xi += dt * v_t;
         }
@@ -496,7 +508,8 @@ struct ContactLaw {
             const Vec3 w = g.spin_i - p.rvd_sign * g.spin_j;
             const Vec3 w_roll = w - dot(w, n) * n;
             double f_el = s.elastic_force;
-            if constexpr (N == NormalLaw::Jkr) f_el = s.repulsive_force;  // as CDT and the friction limit (6.7)
+            if constexpr (N == NormalLaw::Jkr)
+                f_el = s.repulsive_force;  // as CDT and the friction limit (6.7)
             const double f_roll = p.rolling_friction * (f_el > 0.0 ? f_el : 0.0);
             const Vec3 m = (f_roll * g.r_eff) * unit_above(w_roll);
             r.torque_i -= m;
@@ -507,8 +520,8 @@ struct ContactLaw {
             //   omega_rt = (omega_i - omega_j) - dot(., n) n
             //   k_r = 2.25 k_n mu_r^2 R*^2, k_n = F_el / delta (Hertz: (4/3) E* sqrt(R* delta))
             //   M_k += k_r omega_rt dt (rotated onto the tangent plane first)
-            //   |M_k| > mu_r R* |F_n|: M_k scaled back, M_d = 0; else M_d = eta_r 2 sqrt(I_r k_r) omega_rt
-            //   tau_i -= M_k + M_d, tau_j += M_k + M_d
+            //   |M_k| > mu_r R* |F_n|: M_k scaled back, M_d = 0; else M_d = eta_r 2 sqrt(I_r k_r)
+            //   omega_rt tau_i -= M_k + M_d, tau_j += M_k + M_d
             // eta_r default 0.3 UNCONFIRMED (section 9 point 12).
             const Vec3 w = g.spin_i - g.spin_j;
             const Vec3 w_rt = w - dot(w, n) * n;
@@ -632,7 +645,7 @@ struct ContactLaw {
         return apply(p, g, dt, lin, xi, state, rolling_spring);
     }
 
-private:
+  private:
     // unit(omega) guarded against a resting particle (threshold 1e-12 rad/s).
     static inline Vec3 unit_above(const Vec3& w) {
         const double w2 = norm2(w);

@@ -30,8 +30,8 @@ struct PairContacts {
     // Particle indices; the pair is oriented so that id[i] < id[j], and the
     // history is stored from i's side (force-laws.md section 5).
     std::vector<std::uint32_t> i, j;
-    std::vector<Vec3> xi;                  // tangential spring displacement, m
-    std::vector<LinearCoefficients> lin;   // linear-law batches only, offset by linear_base
+    std::vector<Vec3> xi;                 // tangential spring displacement, m
+    std::vector<LinearCoefficients> lin;  // linear-law batches only, offset by linear_base
     std::uint32_t linear_base = 0;
     // Extra per-contact history, sized only for the batches of the laws that
     // keep it (contact_laws.hpp, force-laws.md section 5) and offset like lin:
@@ -51,13 +51,13 @@ struct PairContacts {
     // Touching pairs per group at the last force pass: with the candidate
     // count, the cost estimate that shares the layers among threads.
     std::vector<std::uint32_t> layer_touching;
-    std::vector<double> overlap;           // > 0 in contact, else 0
-    std::vector<std::uint32_t> touching;   // scratch of the force pass, one per pair
+    std::vector<double> overlap;          // > 0 in contact, else 0
+    std::vector<std::uint32_t> touching;  // scratch of the force pass, one per pair
     // The touching pairs' particles (touching_i[m] = i[touching[m]]), written
     // with `touching` for the laws with an AVX-512 law pass, which then reads
     // them in order instead of gathering them.
     std::vector<std::uint32_t> touching_i, touching_j;
-    std::vector<ContactAudit> audit;       // energy audit only (else empty), one per pair
+    std::vector<ContactAudit> audit;  // energy audit only (else empty), one per pair
 
     std::size_t size() const { return i.size(); }
 };
@@ -77,7 +77,7 @@ struct WallContacts {
     std::vector<Vec3> force, torque;
     std::vector<double> overlap;
     std::vector<ContactAudit> audit;  // energy audit only (else empty), one per slot
-    ParticleRows rows;  // entry = slot
+    ParticleRows rows;                // entry = slot
 
     std::size_t size() const { return particle.size(); }
 };
@@ -142,13 +142,13 @@ struct MeshContacts {
     LawRanges law_begin{};
     std::vector<std::uint8_t> live;  // contacts in slots [0, live) of each group
     // Per slot.
-    std::vector<Vec3> xi;            // tangential spring, m
-    std::vector<Vec3> normal;        // world, centre -> surface (handover)
-    std::vector<double> overlap;     // m, > 0 for live slots
+    std::vector<Vec3> xi;         // tangential spring, m
+    std::vector<Vec3> normal;     // world, centre -> surface (handover)
+    std::vector<double> overlap;  // m, > 0 for live slots
     std::vector<std::uint32_t> triangle;
-    std::vector<Vec3> slot_force;    // on the particle, N
-    std::vector<Vec3> slot_torque;   // on the particle about its centre, N m
-    std::vector<Vec3> slot_point;    // world contact point, m
+    std::vector<Vec3> slot_force;     // on the particle, N
+    std::vector<Vec3> slot_torque;    // on the particle about its centre, N m
+    std::vector<Vec3> slot_point;     // world contact point, m
     std::vector<ContactAudit> audit;  // energy audit only (else empty), per slot
     // Per group: the sum over its slots, added to the particle in row order.
     std::vector<Vec3> force, torque;

@@ -14,8 +14,10 @@ namespace grist {
 
 double SizeDistribution::sample(Rng& rng) const {
     switch (kind) {
-        case SizeKind::Constant: return value;
-        case SizeKind::Uniform: return rng.uniform(min, max);
+        case SizeKind::Constant:
+            return value;
+        case SizeKind::Uniform:
+            return rng.uniform(min, max);
         case SizeKind::Normal:
             for (int k = 0; k < 10000; ++k) {
                 const double r = mean + std_dev * rng.normal();
@@ -45,27 +47,31 @@ double SizeDistribution::sample(Rng& rng) const {
 
 double SizeDistribution::smallest() const {
     switch (kind) {
-        case SizeKind::Constant: return value;
+        case SizeKind::Constant:
+            return value;
         case SizeKind::Discrete: {
             double r = 1e300;
             for (std::size_t k = 0; k < values.size(); ++k)
                 if (mass_fractions[k] > 0.0) r = std::min(r, values[k]);
             return r;
         }
-        default: return min;
+        default:
+            return min;
     }
 }
 
 double SizeDistribution::largest() const {
     switch (kind) {
-        case SizeKind::Constant: return value;
+        case SizeKind::Constant:
+            return value;
         case SizeKind::Discrete: {
             double r = 0.0;
             for (std::size_t k = 0; k < values.size(); ++k)
                 if (mass_fractions[k] > 0.0) r = std::max(r, values[k]);
             return r;
         }
-        default: return max;
+        default:
+            return max;
     }
 }
 
@@ -114,7 +120,7 @@ namespace {
 // Uniform grid of sphere indices over a box, for overlap checks while
 // placing particles (set-up only; not used by the time loop).
 class PlacementGrid {
-public:
+  public:
     PlacementGrid(const Vec3& lo, const Vec3& hi, double cell) : lo_(lo), cell_(cell) {
         for (int a = 0; a < 3; ++a)
             dims_[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) / cell)));
@@ -132,9 +138,11 @@ public:
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     const int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
-                    if (cx < 0 || cy < 0 || cz < 0 || cx >= dims_[0] || cy >= dims_[1] || cz >= dims_[2])
+                    if (cx < 0 || cy < 0 || cz < 0 || cx >= dims_[0] || cy >= dims_[1] ||
+                        cz >= dims_[2])
                         continue;
-                    for (std::uint32_t k : items_[(static_cast<std::size_t>(cz) * dims_[1] + cy) * dims_[0] + cx]) {
+                    for (std::uint32_t k :
+                         items_[(static_cast<std::size_t>(cz) * dims_[1] + cy) * dims_[0] + cx]) {
                         const double reach = r + radii_[k];
                         if (norm2(centres_[k] - x) < reach * reach) return true;
                     }
@@ -142,10 +150,11 @@ public:
         return false;
     }
 
-private:
+  private:
     void coords(const Vec3& x, int c[3]) const {
         for (int a = 0; a < 3; ++a)
-            c[a] = std::clamp(static_cast<int>(std::floor((x[a] - lo_[a]) / cell_)), 0, dims_[a] - 1);
+            c[a] =
+                std::clamp(static_cast<int>(std::floor((x[a] - lo_[a]) / cell_)), 0, dims_[a] - 1);
     }
     std::size_t index(const Vec3& x) const {
         int c[3];
@@ -160,7 +169,9 @@ private:
     std::vector<double> radii_;
 };
 
-double sphere_volume(double r) { return (4.0 / 3.0) * std::numbers::pi * r * r * r; }
+double sphere_volume(double r) {
+    return (4.0 / 3.0) * std::numbers::pi * r * r * r;
+}
 
 // A grid over the region (grown by the largest radius that can touch it)
 // holding the system's particles that could overlap new ones.
@@ -251,8 +262,8 @@ void StreamInserter::operator()(System& system) {
     int failures = 0;
     while (due_mass_ >= density * sphere_volume(next_radius_) && failures < 200) {
         Vec3 x;
-        if (!request_.region.sample_centre(next_radius_, rng_, x) || grid.overlaps(x, next_radius_) ||
-            system.overlaps_wall(x, next_radius_)) {
+        if (!request_.region.sample_centre(next_radius_, rng_, x) ||
+            grid.overlaps(x, next_radius_) || system.overlaps_wall(x, next_radius_)) {
             ++failures;
             continue;
         }

@@ -81,14 +81,14 @@ struct StreamRequest {
 inline constexpr double kStreamEventInterval = 1e-3;  // s
 
 class StreamInserter {
-public:
+  public:
     StreamInserter(StreamRequest request, std::uint64_t seed);
     void operator()(System& system);
     std::uint64_t inserted() const { return inserted_; }
     double backlog_mass() const { return due_mass_; }
     const StreamRequest& request() const { return request_; }
 
-private:
+  private:
     StreamRequest request_;
     Rng rng_;
     double due_mass_ = 0.0;

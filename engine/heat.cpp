@@ -108,7 +108,8 @@ void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parall
                     a = contact_radius_at_r_eff<Law>(pp, g, lin, state);
                 else
                     a = heat_contact_radius(elastic_normal_force<Law>(pp, g, lin, state),
-                                            heat_pair_radius(Rule, g.radius_i, g.radius_j), pp.e_star);
+                                            heat_pair_radius(Rule, g.radius_i, g.radius_j),
+                                            pp.e_star);
                 const double h = conductance_for_radius<M>(k[P.material[i]], k[P.material[j]], a);
                 const double q = h * (T[j] - T[i]);  // Q_12 = h_c (T_2 - T_1), into i (6.6.1)
                 c.flow[i] += q;
@@ -130,7 +131,8 @@ double wall_conductance(const PassContext& c, std::uint32_t p, std::uint16_t wm,
     const PairParams& pp = c.table.get(P.material[p], wm);
     const ContactGeometry g = normal_geometry(overlap, P.radius[p], 0.0, P.mass[p], 0.0);
     const double* k = c.heat.conductivity.data();
-    return conductance_for_radius<M>(k[P.material[p]], k[wm], contact_radius_at_r_eff<Law>(pp, g, lin, state));
+    return conductance_for_radius<M>(k[P.material[p]], k[wm],
+                                     contact_radius_at_r_eff<Law>(pp, g, lin, state));
 }
 
 // Analytic wall contacts [lo, hi) of law Law against fixed-temperature walls

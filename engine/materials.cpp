@@ -16,7 +16,8 @@ const char* law_name(LawId law) {
     return k >= 0 && k < kLawCount ? kLawSpecs[k].name : "?";
 }
 
-LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw tangential, bool adhesion) {
+LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw tangential,
+             bool adhesion) {
     auto refuse = [&](const char* what) -> LawId {
         throw std::invalid_argument(std::string("contact law not available: ") + what);
     };
@@ -24,10 +25,11 @@ LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw 
         return refuse("the rocky tangential model goes with rocky_linear_hysteresis only");
     if (adhesion && normal != NormalLaw::RockyHysteresis)
         return refuse("rocky adhesion goes with rocky_linear_hysteresis only");
-    if (cohesion && normal != NormalLaw::HertzMindlin) return refuse("linear cohesion goes with hertz_mindlin only");
+    if (cohesion && normal != NormalLaw::HertzMindlin)
+        return refuse("linear cohesion goes with hertz_mindlin only");
     for (const LawSpec& s : kLawSpecs)
-        if (s.normal == normal && s.rolling == rolling && s.cohesive == cohesion && s.tangential == tangential &&
-            s.adhesive == adhesion)
+        if (s.normal == normal && s.rolling == rolling && s.cohesive == cohesion &&
+            s.tangential == tangential && s.adhesive == adhesion)
             return s.id;
     return refuse("no such combination of normal law, rolling model and variants");
 }
@@ -35,7 +37,8 @@ LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw 
 // force-laws.md 6.9, "Default yield strength". UNCONFIRMED (section 9 point 1).
 double default_yield_strength(double youngs_modulus, YieldDefault rule) {
     if (rule == YieldDefault::Required)
-        throw std::invalid_argument("hysteretic spring: yield_strength is required (no default rule)");
+        throw std::invalid_argument(
+            "hysteretic spring: yield_strength is required (no default rule)");
     // K1 = 5 R Y equal to the Hertz secant stiffness (4/3) E sqrt(R delta_ref) at
     // delta_ref = R/70: Y = (4 E / 15) / sqrt(70).
     const double y = (4.0 * youngs_modulus / 15.0) / std::sqrt(70.0);
@@ -69,7 +72,8 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             const InteractionDef& d = defs[a * count_ + b];
             PairParams& p = params_[a * count_ + b];
             p.law = law_id(d.normal, d.rolling_friction > 0.0 ? d.rolling : RollingLaw::None,
-                           d.cohesion_energy_density > 0.0, d.tangential, d.adhesion != RockyAdhesion::None);
+                           d.cohesion_energy_density > 0.0, d.tangential,
+                           d.adhesion != RockyAdhesion::None);
             p.e_star = equivalent_youngs_modulus(materials[a], materials[b]);
             p.g_star = equivalent_shear_modulus(materials[a], materials[b]);
             p.beta = restitution_beta(d.restitution);
@@ -82,10 +86,12 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             p.linear_damping = -2.0 * p.beta;
             // Hysteretic spring, force-laws.md 6.9: K1 = 5 R* min(Y_1, Y_2), K2 = K1 / e^2.
             if (d.normal == NormalLaw::HystereticSpring) {
-                const double y = d.yield_strength > 0.0
-                                     ? d.yield_strength
-                                     : std::min(default_yield_strength(materials[a].youngs_modulus, d.yield_default),
-                                                default_yield_strength(materials[b].youngs_modulus, d.yield_default));
+                const double y =
+                    d.yield_strength > 0.0
+                        ? d.yield_strength
+                        : std::min(
+                              default_yield_strength(materials[a].youngs_modulus, d.yield_default),
+                              default_yield_strength(materials[b].youngs_modulus, d.yield_default));
                 p.hyst_k1_per_radius = 5.0 * y;
             }
             p.hyst_k2_ratio = 1.0 / (d.restitution * d.restitution);
@@ -104,7 +110,8 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             // Rocky tangential (6.14): mu_d <= mu_s; unset = mu_s.
             p.dynamic_friction = d.dynamic_friction < 0.0 ? d.friction : d.dynamic_friction;
             if (p.dynamic_friction > p.friction)
-                throw std::invalid_argument("rocky tangential model: dynamic_friction must not exceed friction (mu_s)");
+                throw std::invalid_argument(
+                    "rocky tangential model: dynamic_friction must not exceed friction (mu_s)");
             // Rocky adhesion (6.13).
             if (d.adhesion != RockyAdhesion::None) {
                 if (!(d.adhesion_distance > 0.0))
@@ -117,7 +124,8 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials,
             }
             p.surface_energy = d.surface_energy;
             if (d.surface_energy > 0.0) {
-                const double c = -jkr_cutoff_overlap(d.surface_energy, p.e_star, 1.0);  // at R* = 1 m
+                const double c =
+                    -jkr_cutoff_overlap(d.surface_energy, p.e_star, 1.0);  // at R* = 1 m
                 p.jkr_range_cubed_per_radius = c * c * c;
             }
         }

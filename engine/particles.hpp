@@ -25,11 +25,11 @@ struct ParticleStore {
     std::vector<Vec3> torque;            // N m, about the particle centre
     // (dt/2) F/m of the step's opening half kick: added to the half-step
     // velocity it predicts v(t + dt), which the dashpots use (System::step).
-    std::vector<Vec3> half_kick;         // m/s
-    std::vector<double> radius;          // m
-    std::vector<double> mass;            // kg
-    std::vector<double> inv_mass;        // 1/kg
-    std::vector<double> inv_inertia;     // 1/(kg m^2), sphere: 1/((2/5) m R^2)
+    std::vector<Vec3> half_kick;      // m/s
+    std::vector<double> radius;       // m
+    std::vector<double> mass;         // kg
+    std::vector<double> inv_mass;     // 1/kg
+    std::vector<double> inv_inertia;  // 1/(kg m^2), sphere: 1/((2/5) m R^2)
     std::vector<std::uint16_t> material;
     // Heat conduction only (engine/heat.hpp, force-laws.md 6.6): without it
     // `thermal` is false and both arrays stay empty (no memory, no cost).

@@ -17,13 +17,15 @@ namespace {
 
 // Stable counting sort of entries by law; returns the permutation and fills
 // the batch ranges.
-std::vector<std::uint32_t> partition_by_law(const std::vector<std::uint8_t>& law, LawRanges& begin) {
+std::vector<std::uint32_t> partition_by_law(const std::vector<std::uint8_t>& law,
+                                            LawRanges& begin) {
     std::array<std::uint32_t, kLawCount + 1> count{};
     for (std::uint8_t l : law) ++count[l + 1];
     for (int l = 0; l < kLawCount; ++l) count[l + 1] += count[l];
     begin = count;
     std::vector<std::uint32_t> order(law.size());
-    for (std::size_t k = 0; k < law.size(); ++k) order[count[law[k]]++] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < law.size(); ++k)
+        order[count[law[k]]++] = static_cast<std::uint32_t>(k);
     return order;
 }
 
@@ -39,13 +41,17 @@ std::pair<std::uint32_t, std::uint32_t> law_span(const LawRanges& r, LawId first
     return {r[static_cast<int>(first)], r[static_cast<int>(last) + 1]};
 }
 
-bool is_zero(const NormalState& s) { return s.a == 0.0 && s.b == 0.0 && s.c == 0.0; }
-bool is_zero(const Vec3& v) { return v.x == 0.0 && v.y == 0.0 && v.z == 0.0; }
+bool is_zero(const NormalState& s) {
+    return s.a == 0.0 && s.b == 0.0 && s.c == 0.0;
+}
+bool is_zero(const Vec3& v) {
+    return v.x == 0.0 && v.y == 0.0 && v.z == 0.0;
+}
 
 // Sizes a law-only history array for its batches [lo, hi) of a list.
 template <class T>
-void size_for_batches(std::vector<T>& values, std::uint32_t& base, const LawRanges& r, LawId first, LawId last,
-                      std::size_t per_entry = 1) {
+void size_for_batches(std::vector<T>& values, std::uint32_t& base, const LawRanges& r, LawId first,
+                      LawId last, std::size_t per_entry = 1) {
     const auto [lo, hi] = law_span(r, first, last);
     base = lo;
     values.assign(static_cast<std::size_t>(hi - lo) * per_entry, T{});
@@ -55,8 +61,8 @@ void size_for_batches(std::vector<T>& values, std::uint32_t& base, const LawRang
 // array is list entry base + k) under (key_a(entry), key_b(entry)). Lists
 // without such batches cost nothing.
 template <class T, class KeyA, class KeyB>
-void save_law_history(KeyedValues<T>& out, std::size_t id_count, const std::vector<T>& values, std::uint32_t base,
-                      KeyA key_a, KeyB key_b) {
+void save_law_history(KeyedValues<T>& out, std::size_t id_count, const std::vector<T>& values,
+                      std::uint32_t base, KeyA key_a, KeyB key_b) {
     if (values.empty()) return;
     std::vector<std::uint64_t> a, b;
     std::vector<T> kept;
@@ -153,7 +159,9 @@ void System::collect_audit(bool accumulate) {
     a.stored = stored + bonds.stored_energy();
 }
 
-void System::force_rebuild(bool resort) { rebuild(resort); }
+void System::force_rebuild(bool resort) {
+    rebuild(resort);
+}
 
 bool System::overlaps_wall(const Vec3& x, double r) const {
     std::vector<std::uint32_t> candidates;
@@ -246,8 +254,8 @@ bool System::step() {
         else
             primitive_motion = std::max(primitive_motion, moved);
     }
-    if (rebuild_pending_ || !have_ref || 2.0 * max_disp >= skin || max_disp + primitive_motion >= skin ||
-        max_disp + mesh_reference_displacement_ >= skin) {
+    if (rebuild_pending_ || !have_ref || 2.0 * max_disp >= skin ||
+        max_disp + primitive_motion >= skin || max_disp + mesh_reference_displacement_ >= skin) {
         const bool resort = neighbor.sort_every > 0 &&
                             (rebuilds_ % static_cast<std::uint64_t>(neighbor.sort_every)) == 0;
         rebuild(resort);
@@ -342,16 +350,20 @@ void System::rebuild(bool resort) {
     {
         auto pair_a = [&](std::size_t k) -> std::uint64_t { return P.id[pairs_.i[k]]; };
         auto pair_b = [&](std::size_t k) -> std::uint64_t { return P.id[pairs_.j[k]]; };
-        auto wall_a = [&](std::size_t k) -> std::uint64_t { return P.id[wall_contacts_.particle[k]]; };
+        auto wall_a = [&](std::size_t k) -> std::uint64_t {
+            return P.id[wall_contacts_.particle[k]];
+        };
         auto wall_b = [&](std::size_t k) {
             return wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]);
         };
-        save_law_history(pair_state, id_count, pairs_.normal_state, pairs_.normal_state_base, pair_a, pair_b);
-        save_law_history(pair_rolling, id_count, pairs_.rolling_spring, pairs_.rolling_base, pair_a, pair_b);
-        save_law_history(wall_state, id_count, wall_contacts_.normal_state, wall_contacts_.normal_state_base,
-                         wall_a, wall_b);
-        save_law_history(wall_rolling, id_count, wall_contacts_.rolling_spring, wall_contacts_.rolling_base,
-                         wall_a, wall_b);
+        save_law_history(pair_state, id_count, pairs_.normal_state, pairs_.normal_state_base,
+                         pair_a, pair_b);
+        save_law_history(pair_rolling, id_count, pairs_.rolling_spring, pairs_.rolling_base, pair_a,
+                         pair_b);
+        save_law_history(wall_state, id_count, wall_contacts_.normal_state,
+                         wall_contacts_.normal_state_base, wall_a, wall_b);
+        save_law_history(wall_rolling, id_count, wall_contacts_.rolling_spring,
+                         wall_contacts_.rolling_base, wall_a, wall_b);
     }
     const MeshHistory mesh_history = save_mesh_history();
 
@@ -389,14 +401,18 @@ void System::rebuild(bool resort) {
     range_margin_ = 0.0;
     for (std::size_t a = 0; a < table.material_count(); ++a)
         for (std::size_t b = 0; b < table.material_count(); ++b) {
-            const PairParams& pp = table.get(static_cast<std::uint16_t>(a), static_cast<std::uint16_t>(b));
+            const PairParams& pp =
+                table.get(static_cast<std::uint16_t>(a), static_cast<std::uint16_t>(b));
             const double range = with_law(pp.law, [&]<class Law>() -> double {
-                if constexpr (Law::has_range) return Law::range(pp, r_max);
-                else return 0.0;
+                if constexpr (Law::has_range)
+                    return Law::range(pp, r_max);
+                else
+                    return 0.0;
             });
             range_margin_ = std::max(range_margin_, range);
         }
-    const double cell = coarsened_cell_size(lo, hi, std::max(2.0 * r_max + neighbor.skin + range_margin_, 1e-12), n);
+    const double cell = coarsened_cell_size(
+        lo, hi, std::max(2.0 * r_max + neighbor.skin + range_margin_, 1e-12), n);
     std::array<int, 3> dims{};
     for (int a = 0; a < 3; ++a) dims[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1;
     const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
@@ -428,7 +444,8 @@ void System::rebuild(bool resort) {
     std::vector<std::uint32_t> cell_items(n);
     {
         std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-        for (std::size_t p = 0; p < n; ++p) cell_items[fill[cell_id[p]]++] = static_cast<std::uint32_t>(p);
+        for (std::size_t p = 0; p < n; ++p)
+            cell_items[fill[cell_id[p]]++] = static_cast<std::uint32_t>(p);
     }
     // 4. Optional spatial re-sort: particles in cell order (x fastest), so
     //    neighbours sit close in memory.
@@ -445,9 +462,9 @@ void System::rebuild(bool resort) {
     for (std::size_t k = 0; k < pairs_.size(); ++k)
         pairs_.xi[k] = pair_history.find(P.id[pairs_.i[k]], P.id[pairs_.j[k]]);
     for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
-        wall_contacts_.xi[k] = wall_history.find(
-            P.id[wall_contacts_.particle[k]],
-            wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
+        wall_contacts_.xi[k] =
+            wall_history.find(P.id[wall_contacts_.particle[k]],
+                              wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
     for (std::size_t k = 0; k < pairs_.normal_state.size(); ++k) {
         const std::size_t e = pairs_.normal_state_base + k;
         pairs_.normal_state[k] = pair_state.find(P.id[pairs_.i[e]], P.id[pairs_.j[e]]);
@@ -458,13 +475,15 @@ void System::rebuild(bool resort) {
     }
     for (std::size_t k = 0; k < wall_contacts_.normal_state.size(); ++k) {
         const std::size_t e = wall_contacts_.normal_state_base + k;
-        wall_contacts_.normal_state[k] = wall_state.find(
-            P.id[wall_contacts_.particle[e]], wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
+        wall_contacts_.normal_state[k] =
+            wall_state.find(P.id[wall_contacts_.particle[e]],
+                            wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
     }
     for (std::size_t k = 0; k < wall_contacts_.rolling_spring.size(); ++k) {
         const std::size_t e = wall_contacts_.rolling_base + k;
-        wall_contacts_.rolling_spring[k] = wall_rolling.find(
-            P.id[wall_contacts_.particle[e]], wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
+        wall_contacts_.rolling_spring[k] =
+            wall_rolling.find(P.id[wall_contacts_.particle[e]],
+                              wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
     }
 
     carry_mesh_history(mesh_history);
@@ -508,13 +527,15 @@ void System::carry_mesh_history(const MeshHistory& h) {
             M.normal[g * kMeshSlots + s] = h.groups.normal[old_g * kMeshSlots + s];
         }
         // The laws' extra slot state, when both groups keep it (same pair, same law).
-        auto carry = [&](auto& to, std::uint32_t to_base, const auto& from, std::uint32_t from_base) {
+        auto carry = [&](auto& to, std::uint32_t to_base, const auto& from,
+                         std::uint32_t from_base) {
             if (g < to_base || (g - to_base + 1) * kMeshSlots > to.size()) return;
             if (old_g < from_base || (old_g - from_base + 1) * kMeshSlots > from.size()) return;
             std::copy_n(from.begin() + (old_g - from_base) * kMeshSlots, kMeshSlots,
                         to.begin() + (g - to_base) * kMeshSlots);
         };
-        carry(M.normal_state, M.normal_state_base, h.groups.normal_state, h.groups.normal_state_base);
+        carry(M.normal_state, M.normal_state_base, h.groups.normal_state,
+              h.groups.normal_state_base);
         carry(M.rolling_spring, M.rolling_base, h.groups.rolling_spring, h.groups.rolling_base);
     }
 }
@@ -561,7 +582,8 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
                     if (xx < 0 || xx >= dims[0]) continue;
                     const int cc[3] = {xx, y, z};
                     const std::size_t cell =
-                        (static_cast<std::size_t>(cc[grid_axes_[2]]) * dims[grid_axes_[1]] + cc[grid_axes_[1]]) *
+                        (static_cast<std::size_t>(cc[grid_axes_[2]]) * dims[grid_axes_[1]] +
+                         cc[grid_axes_[1]]) *
                             dims[grid_axes_[0]] +
                         cc[grid_axes_[0]];
                     for (std::uint32_t k = cell_start[cell]; k < cell_start[cell + 1]; ++k) {
@@ -599,7 +621,8 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
         const std::vector<std::uint32_t>& found = pair_search_scratch_[c];
         std::copy(found.begin(), found.end(), pj.begin() + count[c * kChunk]);
         for (std::size_t a = c * kChunk; a < std::min(n, (c + 1) * kChunk); ++a)
-            std::fill(pi.begin() + count[a], pi.begin() + count[a + 1], static_cast<std::uint32_t>(a));
+            std::fill(pi.begin() + count[a], pi.begin() + count[a + 1],
+                      static_cast<std::uint32_t>(a));
     }
 
     // Group by (law, layer), stable, so the generation order is kept inside
@@ -610,12 +633,15 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     std::vector<std::uint32_t> key(total);
     std::vector<std::uint32_t> group_count(static_cast<std::size_t>(kLawCount) * layers + 1, 0);
     auto layer_of = [&](std::uint32_t p) {
-        return std::clamp(static_cast<int>((P.position[p][axis] - grid_lo[axis]) / cell_size), 0, dims[axis] - 1);
+        return std::clamp(static_cast<int>((P.position[p][axis] - grid_lo[axis]) / cell_size), 0,
+                          dims[axis] - 1);
     };
     for (std::size_t k = 0; k < total; ++k) {
         const std::uint32_t a = pi[k];
-        const int layer = std::min(layer_of(a), layer_of(pj[k]));  // the pair spans layer and layer + 1
-        const auto law = static_cast<std::uint32_t>(table.get(P.material[a], P.material[pj[k]]).law);
+        const int layer =
+            std::min(layer_of(a), layer_of(pj[k]));  // the pair spans layer and layer + 1
+        const auto law =
+            static_cast<std::uint32_t>(table.get(P.material[a], P.material[pj[k]]).law);
         key[k] = law * layers + static_cast<std::uint32_t>(layer);
         ++group_count[key[k] + 1];
     }
@@ -624,11 +650,13 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     pairs_.layers = layers;
     pairs_.layer_touching.assign(group_count.size() - 1, 0);
     layer_owner_.assign(static_cast<std::size_t>(kLawCount) * layers, 0);
-    for (int l = 0; l <= kLawCount; ++l) pairs_.law_begin[l] = group_count[static_cast<std::size_t>(l) * layers];
+    for (int l = 0; l <= kLawCount; ++l)
+        pairs_.law_begin[l] = group_count[static_cast<std::size_t>(l) * layers];
     {
         std::vector<std::uint32_t> order(total);
         std::vector<std::uint32_t> fill(group_count.begin(), group_count.end() - 1);
-        for (std::size_t k = 0; k < total; ++k) order[fill[key[k]]++] = static_cast<std::uint32_t>(k);
+        for (std::size_t k = 0; k < total; ++k)
+            order[fill[key[k]]++] = static_cast<std::uint32_t>(k);
         apply_order(pi, order);
         apply_order(pj, order);
     }
@@ -652,11 +680,10 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
         pairs_.lin[k - lin_lo] =
             linear_coefficients(table.get(P.material[a], P.material[b]), r_eff, m_eff);
     }
-    size_for_batches(pairs_.normal_state, pairs_.normal_state_base, pairs_.law_begin, kFirstNormalStateLaw,
-                     kLastNormalStateLaw);
-    size_for_batches(pairs_.rolling_spring, pairs_.rolling_base, pairs_.law_begin, kFirstRollingStateLaw,
-                     kLastRollingStateLaw);
-
+    size_for_batches(pairs_.normal_state, pairs_.normal_state_base, pairs_.law_begin,
+                     kFirstNormalStateLaw, kLastNormalStateLaw);
+    size_for_batches(pairs_.rolling_spring, pairs_.rolling_base, pairs_.law_begin,
+                     kFirstRollingStateLaw, kLastRollingStateLaw);
 }
 
 void System::build_wall_contacts() {
@@ -675,7 +702,8 @@ void System::build_wall_contacts() {
                     particle.push_back(static_cast<std::uint32_t>(p));
                     wall.push_back(static_cast<std::uint16_t>(wi));
                     feature.push_back(static_cast<std::uint8_t>(fi));
-                    law.push_back(static_cast<std::uint8_t>(table.get(P.material[p], w.material).law));
+                    law.push_back(
+                        static_cast<std::uint8_t>(table.get(P.material[p], w.material).law));
                 }
             }
         }
@@ -698,18 +726,21 @@ void System::build_wall_contacts() {
     W.lin.resize(lin_hi - lin_lo);
     for (std::uint32_t k = lin_lo; k < lin_hi; ++k) {
         const std::uint32_t p = W.particle[k];
-        W.lin[k - lin_lo] = linear_coefficients(
-            table.get(P.material[p], walls[W.wall[k]].material), P.radius[p], P.mass[p]);
+        W.lin[k - lin_lo] = linear_coefficients(table.get(P.material[p], walls[W.wall[k]].material),
+                                                P.radius[p], P.mass[p]);
     }
-    size_for_batches(W.normal_state, W.normal_state_base, W.law_begin, kFirstNormalStateLaw, kLastNormalStateLaw);
-    size_for_batches(W.rolling_spring, W.rolling_base, W.law_begin, kFirstRollingStateLaw, kLastRollingStateLaw);
+    size_for_batches(W.normal_state, W.normal_state_base, W.law_begin, kFirstNormalStateLaw,
+                     kLastNormalStateLaw);
+    size_for_batches(W.rolling_spring, W.rolling_base, W.law_begin, kFirstRollingStateLaw,
+                     kLastRollingStateLaw);
     ParticleRows& rows = W.rows;
     rows.row.assign(n + 1, 0);
     for (std::size_t k = 0; k < total; ++k) ++rows.row[W.particle[k] + 1];
     for (std::size_t p = 0; p < n; ++p) rows.row[p + 1] += rows.row[p];
     rows.entry.resize(total);
     std::vector<std::uint32_t> fill(rows.row.begin(), rows.row.end() - 1);
-    for (std::size_t k = 0; k < total; ++k) rows.entry[fill[W.particle[k]]++] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < total; ++k)
+        rows.entry[fill[W.particle[k]]++] = static_cast<std::uint32_t>(k);
 }
 
 void System::build_mesh_contacts() {
@@ -822,21 +853,23 @@ void System::build_mesh_contacts() {
         M.lin[k - lin_lo] = linear_coefficients(table.get(P.material[p], walls[M.wall[k]].material),
                                                 P.radius[p], P.mass[p]);
     }
-    size_for_batches(M.normal_state, M.normal_state_base, M.law_begin, kFirstNormalStateLaw, kLastNormalStateLaw,
-                     kMeshSlots);
-    size_for_batches(M.rolling_spring, M.rolling_base, M.law_begin, kFirstRollingStateLaw, kLastRollingStateLaw,
-                     kMeshSlots);
+    size_for_batches(M.normal_state, M.normal_state_base, M.law_begin, kFirstNormalStateLaw,
+                     kLastNormalStateLaw, kMeshSlots);
+    size_for_batches(M.rolling_spring, M.rolling_base, M.law_begin, kFirstRollingStateLaw,
+                     kLastRollingStateLaw, kMeshSlots);
     ParticleRows& rows = M.rows;
     rows.row.assign(n + 1, 0);
     for (std::size_t k = 0; k < groups; ++k) ++rows.row[M.particle[k] + 1];
     for (std::size_t p = 0; p < n; ++p) rows.row[p + 1] += rows.row[p];
     rows.entry.resize(groups);
     std::vector<std::uint32_t> fill(rows.row.begin(), rows.row.end() - 1);
-    for (std::size_t k = 0; k < groups; ++k) rows.entry[fill[M.particle[k]]++] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < groups; ++k)
+        rows.entry[fill[M.particle[k]]++] = static_cast<std::uint32_t>(k);
 }
 
 void System::compute_forces(double history_dt, bool forces_preset, bool defer_wall_gather) {
-    const KernelContext ctx{particles, table, walls, history_dt, simd_kernels && simd_kernels_supported()};
+    const KernelContext ctx{particles, table, walls, history_dt,
+                            simd_kernels && simd_kernels_supported()};
     const bool audit = energy_audit;
     if (audit) {
         pairs_.audit.resize(pairs_.size());
@@ -874,10 +907,12 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
         if (C.law_begin[l] == C.law_begin[l + 1]) continue;
         last_law = l;
         const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
-        const std::uint32_t* touching = C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
+        const std::uint32_t* touching =
+            C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
         int* owner = layer_owner_.data() + static_cast<std::size_t>(l) * C.layers;
         auto cost = [&](int layer) {
-            return std::uint64_t{begin[layer + 1] - begin[layer]} + kLawCostPerCandidate * touching[layer];
+            return std::uint64_t{begin[layer + 1] - begin[layer]} +
+                   kLawCostPerCandidate * touching[layer];
         };
         for (int phase = 0; phase < 2; ++phase) {
             // Each thread takes a contiguous run of this phase's layers holding
@@ -893,7 +928,8 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
             for (int layer = phase; layer < layers; layer += 2) {
                 const std::uint64_t size = cost(layer);
                 // The layer goes to the thread whose share holds its middle.
-                owner[layer] = static_cast<int>(std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
+                owner[layer] = static_cast<int>(
+                    std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
                 before += size;
             }
         }
@@ -910,14 +946,16 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
         for (int l = 0; l <= last_law; ++l) {
             if (C.law_begin[l] == C.law_begin[l + 1]) continue;
             const LawId law = static_cast<LawId>(l);
-            const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
-            std::uint32_t* touching = C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
+            const std::uint32_t* begin =
+                C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
+            std::uint32_t* touching =
+                C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
             const int* owner = layer_owner_.data() + static_cast<std::size_t>(l) * C.layers;
             for (int phase = 0; phase < 2; ++phase) {
                 for (int layer = phase; layer < layers; layer += 2) {
                     if (owner[layer] % team != tid || begin[layer + 1] == begin[layer]) continue;
-                    const RangeResult r = dispatch_pair_range(law, ctx, pairs_, begin[layer], begin[layer + 1],
-                                                              force, torque, audit);
+                    const RangeResult r = dispatch_pair_range(
+                        law, ctx, pairs_, begin[layer], begin[layer + 1], force, torque, audit);
                     ratio = std::max(ratio, r.overlap_ratio);
                     touching[layer] = r.touching;
                 }
@@ -931,14 +969,16 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
         // adds its own in slot order.
         for (int l = 0; l < kLawCount; ++l)
             if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
-                ratio = std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
-                                                            wall_contacts_.law_begin[l],
-                                                            wall_contacts_.law_begin[l + 1], audit));
+                ratio =
+                    std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
+                                                        wall_contacts_.law_begin[l],
+                                                        wall_contacts_.law_begin[l + 1], audit));
         for (int l = 0; l < kLawCount; ++l)
             if (mesh_contacts_.law_begin[l] < mesh_contacts_.law_begin[l + 1])
-                ratio = std::max(ratio, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
-                                                            mesh_contacts_.law_begin[l],
-                                                            mesh_contacts_.law_begin[l + 1], audit));
+                ratio =
+                    std::max(ratio, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
+                                                        mesh_contacts_.law_begin[l],
+                                                        mesh_contacts_.law_begin[l + 1], audit));
     }
     if (!defer_wall_gather) {
 #pragma omp parallel for schedule(static) if (parallel_)

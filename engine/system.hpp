@@ -24,8 +24,8 @@
 namespace grist {
 
 struct NeighborSettings {
-    double skin = 0.0;      // m; candidates are kept while the gap is below the skin
-    int sort_every = 20;    // spatial re-sort every this many rebuilds (0 = never)
+    double skin = 0.0;    // m; candidates are kept while the gap is below the skin
+    int sort_every = 20;  // spatial re-sort every this many rebuilds (0 = never)
 };
 
 struct Domain {
@@ -50,7 +50,7 @@ struct NonFiniteReport {
 bool simd_kernels_supported();
 
 class System {
-public:
+  public:
     ParticleStore particles;
     std::vector<Material> materials;
     InteractionTable table;
@@ -131,7 +131,7 @@ public:
     // volume has grown. Returns how many walls moved.
     int deform_worn_meshes(bool only_due = false);
 
-private:
+  private:
     void rebuild(bool resort);
     void build_pairs(const std::vector<std::uint32_t>& cell_start,
                      const std::vector<std::uint32_t>& cell_items, const std::array<int, 3>& dims,
@@ -149,7 +149,8 @@ private:
     // forces_preset: force = m g and torque = 0 were already set (by the drift).
     // defer_wall_gather: leave the wall-contact slots for the caller to add
     // (the closing kick does it in its own pass).
-    void compute_forces(double history_dt, bool forces_preset = false, bool defer_wall_gather = false);
+    void compute_forces(double history_dt, bool forces_preset = false,
+                        bool defer_wall_gather = false);
     // load_dt: time the loads act for (per-triangle impulses; 0 = none).
     void accumulate_wall_loads(double load_dt);
     // Per-triangle wear of the live mesh contacts (walls with wear only),
@@ -167,12 +168,13 @@ private:
 
     PairContacts pairs_;
     std::array<int, 3> grid_axes_{0, 1, 2};  // cell numbering: fastest .. slowest axis
-    std::vector<int> layer_owner_;  // compute_forces: (law, layer) -> thread
-    std::vector<std::vector<std::uint32_t>> pair_search_scratch_;  // build_pairs: partners found per chunk
+    std::vector<int> layer_owner_;           // compute_forces: (law, layer) -> thread
+    std::vector<std::vector<std::uint32_t>>
+        pair_search_scratch_;             // build_pairs: partners found per chunk
     std::vector<Vec3> wall_load_chunks_;  // scratch of accumulate_wall_loads
     bool any_wear_ = false;               // some wall has wear (set by initialize)
     bool any_deform_ = false;             // some wall's wear deforms its mesh
-    bool parallel_ = false;  // at least min_parallel_particles at the last rebuild
+    bool parallel_ = false;               // at least min_parallel_particles at the last rebuild
     WallContacts wall_contacts_;
     MeshContacts mesh_contacts_;
     std::vector<Vec3> reference_position_;  // positions at the last rebuild
@@ -181,9 +183,11 @@ private:
     bool rebuild_pending_ = true;
     std::uint64_t rebuilds_ = 0;
     std::uint64_t mesh_rebuilds_ = 0;
-    double mesh_reference_displacement_ = 0.0;  // particle displacement at the last mesh-only rebuild
+    double mesh_reference_displacement_ =
+        0.0;  // particle displacement at the last mesh-only rebuild
     std::uint64_t removed_ = 0;
-    double range_margin_ = 0.0;  // largest interaction range beyond contact (JKR, Rocky adhesion), m
+    double range_margin_ =
+        0.0;  // largest interaction range beyond contact (JKR, Rocky adhesion), m
     ParticleId next_id_ = 0;
     double max_overlap_ratio_ = 0.0;
     double current_overlap_ratio_ = 0.0;

@@ -38,7 +38,8 @@ double sphere_mass(double r, double density) {
 }
 
 // r_j = 0 for a wall.
-double contact_time_of(const PairParams& p, double r_i, double r_j, double r_eff, double m_eff, double v) {
+double contact_time_of(const PairParams& p, double r_i, double r_j, double r_eff, double m_eff,
+                       double v) {
     switch (law_spec(p.law).normal) {
         case NormalLaw::LinearSpring: {
             const LinearCoefficients lin = linear_coefficients(p, r_eff, m_eff);
@@ -55,7 +56,8 @@ double contact_time_of(const PairParams& p, double r_i, double r_j, double r_eff
             return hysteretic_contact_time(m_eff, k_nl, p.rocky_unload_ratio * k_nl);
         }
         case NormalLaw::HertzMindlin:
-        case NormalLaw::Jkr: break;
+        case NormalLaw::Jkr:
+            break;
     }
     return hertz_contact_time(m_eff, r_eff, p.e_star, v);
 }
@@ -97,7 +99,8 @@ TimeStepEstimate estimate_time_step(const std::vector<Material>& materials,
     }
     est.recommended = std::min(kRecommendedRayleighFraction * est.rayleigh,
                                est.contact_time / kRecommendedContactDivisor);
-    est.limit = std::min(kLimitRayleighFraction * est.rayleigh, est.contact_time / kLimitContactDivisor);
+    est.limit =
+        std::min(kLimitRayleighFraction * est.rayleigh, est.contact_time / kLimitContactDivisor);
     return est;
 }
 

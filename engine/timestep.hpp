@@ -32,12 +32,12 @@ struct SpeciesExtent {
 };
 
 struct TimeStepEstimate {
-    double rayleigh = 0.0;       // s, smallest over particle species
-    double contact_time = 0.0;   // s, shortest contact over the pairs that can meet
-    std::string contact_pair;    // which pair sets contact_time, e.g. "glass-steel (hertz_mindlin)"
-    double recommended = 0.0;    // s: min(0.2 dt_R, t_c / 40)
-    double limit = 0.0;          // s: min(dt_R, t_c / 10); larger steps are refused
-    double impact_speed = 0.0;   // m/s used for the Hertz contact time
+    double rayleigh = 0.0;      // s, smallest over particle species
+    double contact_time = 0.0;  // s, shortest contact over the pairs that can meet
+    std::string contact_pair;   // which pair sets contact_time, e.g. "glass-steel (hertz_mindlin)"
+    double recommended = 0.0;   // s: min(0.2 dt_R, t_c / 40)
+    double limit = 0.0;         // s: min(dt_R, t_c / 10); larger steps are refused
+    double impact_speed = 0.0;  // m/s used for the Hertz contact time
 };
 
 inline constexpr double kRecommendedRayleighFraction = 0.2;

@@ -40,7 +40,8 @@ Wall Wall::cylinder(const std::string& name, const Vec3& centre, const Vec3& uni
     return w;
 }
 
-Wall Wall::triangle_mesh(const std::string& name, std::shared_ptr<const geometry::TriangleMesh> mesh_in,
+Wall Wall::triangle_mesh(const std::string& name,
+                         std::shared_ptr<const geometry::TriangleMesh> mesh_in,
                          const Mat3& rotation_t0, const Vec3& origin_t0) {
     Wall w;
     w.name = name;
@@ -63,10 +64,14 @@ Wall Wall::triangle_mesh(const std::string& name, std::shared_ptr<const geometry
 
 int Wall::feature_count() const {
     switch (kind) {
-        case geometry::PrimitiveKind::Plane: return 1;
-        case geometry::PrimitiveKind::Box: return 6;
-        case geometry::PrimitiveKind::Cylinder: return caps ? 3 : 1;
-        case geometry::PrimitiveKind::Mesh: return 0;
+        case geometry::PrimitiveKind::Plane:
+            return 1;
+        case geometry::PrimitiveKind::Box:
+            return 6;
+        case geometry::PrimitiveKind::Cylinder:
+            return caps ? 3 : 1;
+        case geometry::PrimitiveKind::Mesh:
+            return 0;
     }
     return 0;
 }
@@ -117,10 +122,18 @@ double Wall::motion_since_rebuild(double elapsed, double domain_reach) const {
         return surface_motion_bound(elapsed, domain_reach);
     double reach = 0.0;
     switch (kind) {
-        case geometry::PrimitiveKind::Plane: reach = domain_reach; break;
-        case geometry::PrimitiveKind::Box: reach = norm(half_extents); break;
-        case geometry::PrimitiveKind::Cylinder: reach = std::sqrt(radius * radius + half_length * half_length); break;
-        case geometry::PrimitiveKind::Mesh: reach = mesh_reach; break;
+        case geometry::PrimitiveKind::Plane:
+            reach = domain_reach;
+            break;
+        case geometry::PrimitiveKind::Box:
+            reach = norm(half_extents);
+            break;
+        case geometry::PrimitiveKind::Cylinder:
+            reach = std::sqrt(radius * radius + half_length * half_length);
+            break;
+        case geometry::PrimitiveKind::Mesh:
+            reach = mesh_reach;
+            break;
     }
     // |R - R_ref|_2 = 2 sin(theta / 2) = sqrt(2 (1 - cos theta)), with
     // cos theta = (tr(R R_ref^T) - 1) / 2 (a chord, never below the true
@@ -149,12 +162,18 @@ double Wall::surface_motion_bound(double elapsed, double domain_reach) const {
         return bound;
     double reach = norm(offset);
     switch (kind) {
-        case geometry::PrimitiveKind::Plane: reach += domain_reach; break;
-        case geometry::PrimitiveKind::Box: reach += norm(half_extents); break;
+        case geometry::PrimitiveKind::Plane:
+            reach += domain_reach;
+            break;
+        case geometry::PrimitiveKind::Box:
+            reach += norm(half_extents);
+            break;
         case geometry::PrimitiveKind::Cylinder:
             reach += std::sqrt(radius * radius + half_length * half_length);
             break;
-        case geometry::PrimitiveKind::Mesh: reach += mesh_reach; break;
+        case geometry::PrimitiveKind::Mesh:
+            reach += mesh_reach;
+            break;
     }
     return bound + rate * elapsed * reach;
 }

@@ -62,7 +62,9 @@ struct Wall {
     // geometry itself does not move with it.
     Vec3 surface_velocity{};
     // Sets surface_velocity from a world-frame velocity at t = 0.
-    void set_conveyor_velocity(const Vec3& world) { surface_velocity = rotation0.transpose_times(world); }
+    void set_conveyor_velocity(const Vec3& world) {
+        surface_velocity = rotation0.transpose_times(world);
+    }
 
     // A press: translating at `reverse_velocity` through `profile` until the
     // particles push back with this force along the travel (N, 0 = never);
@@ -112,7 +114,8 @@ struct Wall {
     static Wall cylinder(const std::string& name, const Vec3& centre, const Vec3& unit_axis,
                          double radius, double length, bool caps);
     // A mesh whose body frame is placed at `origin` with `rotation` at t = 0.
-    static Wall triangle_mesh(const std::string& name, std::shared_ptr<const geometry::TriangleMesh> mesh,
+    static Wall triangle_mesh(const std::string& name,
+                              std::shared_ptr<const geometry::TriangleMesh> mesh,
                               const Mat3& rotation, const Vec3& origin);
 
     // Analytic features (0 for a mesh: its contacts are per triangle).
@@ -138,14 +141,19 @@ struct Wall {
         const Vec3 c = rotation.transpose_times(x - origin);
         geometry::FeatureDistance d{};
         switch (kind) {
-            case geometry::PrimitiveKind::Plane: d = geometry::plane_feature(c); break;
-            case geometry::PrimitiveKind::Box: d = geometry::box_feature(f, c, half_extents); break;
+            case geometry::PrimitiveKind::Plane:
+                d = geometry::plane_feature(c);
+                break;
+            case geometry::PrimitiveKind::Box:
+                d = geometry::box_feature(f, c, half_extents);
+                break;
             case geometry::PrimitiveKind::Cylinder:
                 if (f == 0 && !geometry::cylinder_side_covers(c, half_length))
                     return {std::numeric_limits<double>::infinity(), Vec3{}};
                 d = geometry::cylinder_feature(f, c, radius, half_length);
                 break;
-            case geometry::PrimitiveKind::Mesh: return {std::numeric_limits<double>::infinity(), Vec3{}};
+            case geometry::PrimitiveKind::Mesh:
+                return {std::numeric_limits<double>::infinity(), Vec3{}};
         }
         return {d.distance, rotation * d.normal};
     }

@@ -28,7 +28,9 @@ struct FeatureDistance {
 
 // Plane through the body-frame origin with outward normal +z: particles live
 // at z > 0.
-inline FeatureDistance plane_feature(const Vec3& c) { return {c.z, Vec3{0, 0, -1}}; }
+inline FeatureDistance plane_feature(const Vec3& c) {
+    return {c.z, Vec3{0, 0, -1}};
+}
 
 // Box centred at the origin with half extents `half`, particles inside.
 // Features 0..5 are the faces -x, +x, -y, +y, -z, +z.

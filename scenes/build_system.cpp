@@ -29,11 +29,21 @@ std::uint16_t material_index(const std::vector<std::string>& names, const std::s
 SizeDistribution to_engine(const SizeDistributionDef& d) {
     SizeDistribution s;
     switch (d.kind) {
-        case DistributionKind::Constant: s.kind = SizeKind::Constant; break;
-        case DistributionKind::Uniform: s.kind = SizeKind::Uniform; break;
-        case DistributionKind::Normal: s.kind = SizeKind::Normal; break;
-        case DistributionKind::Lognormal: s.kind = SizeKind::Lognormal; break;
-        case DistributionKind::Discrete: s.kind = SizeKind::Discrete; break;
+        case DistributionKind::Constant:
+            s.kind = SizeKind::Constant;
+            break;
+        case DistributionKind::Uniform:
+            s.kind = SizeKind::Uniform;
+            break;
+        case DistributionKind::Normal:
+            s.kind = SizeKind::Normal;
+            break;
+        case DistributionKind::Lognormal:
+            s.kind = SizeKind::Lognormal;
+            break;
+        case DistributionKind::Discrete:
+            s.kind = SizeKind::Discrete;
+            break;
     }
     s.value = d.value;
     s.min = d.min;
@@ -79,17 +89,22 @@ double estimate_impact_speed(const Scene& scene) {
     double height = 0.0;
     if (g > 0.0) {
         const Vec3 down = (1.0 / g) * scene.gravity;
-        height = std::fabs(span.x * down.x) + std::fabs(span.y * down.y) + std::fabs(span.z * down.z);
+        height =
+            std::fabs(span.x * down.x) + std::fabs(span.y * down.y) + std::fabs(span.z * down.z);
     }
     double v = std::sqrt(2.0 * g * height);
     for (const WallDef& w : scene.walls) {
         double reach = 0.0;
-        if (w.kind == WallKind::Cylinder) reach = std::hypot(w.radius, 0.5 * w.length) + norm(w.center - w.motion.rotation_point);
-        if (w.kind == WallKind::Box) reach = 0.5 * norm(w.max - w.min) + norm(0.5 * (w.min + w.max) - w.motion.rotation_point);
+        if (w.kind == WallKind::Cylinder)
+            reach = std::hypot(w.radius, 0.5 * w.length) + norm(w.center - w.motion.rotation_point);
+        if (w.kind == WallKind::Box)
+            reach =
+                0.5 * norm(w.max - w.min) + norm(0.5 * (w.min + w.max) - w.motion.rotation_point);
         if (w.kind == WallKind::Plane || w.kind == WallKind::Mesh) reach = norm(span);
         v = std::max(v, norm(w.motion.velocity) + std::fabs(w.motion.rotation_speed) * reach);
     }
-    for (const ParticleSourceDef& s : scene.particles) v = std::max(v, norm(s.velocity) + std::sqrt(2.0 * g * height));
+    for (const ParticleSourceDef& s : scene.particles)
+        v = std::max(v, norm(s.velocity) + std::sqrt(2.0 * g * height));
     return std::max(v, 0.1);
 }
 
@@ -100,7 +115,8 @@ Motion to_engine(const MotionDef& m, const Vec3& reference) {
     auto add = [&](MotionTerm term) { motion.add(term.active_between(m.start, stop)); };
     const Vec3 axis = unit_or_zero(m.rotation_axis);
     if (!m.speed_table_times.empty())
-        add(MotionTerm::tabulated_rotation(axis, m.rotation_point, m.speed_table_times, m.speed_table_speeds));
+        add(MotionTerm::tabulated_rotation(axis, m.rotation_point, m.speed_table_times,
+                                           m.speed_table_speeds));
     else if (m.rotation_speed != 0.0)
         add(MotionTerm::rotation(axis, m.rotation_point, m.rotation_speed));
     if (m.angular_oscillation) {
@@ -125,7 +141,8 @@ Wall build_mesh_wall(const WallDef& w, BuiltScene& built) {
     file_where.key_path += ".file";
     geometry::MeshPlacement placement;
     placement.scale = w.placement.scale;
-    placement.rotation = rotation_about_axis(unit_or_zero(w.placement.rotate_axis), w.placement.rotate_angle);
+    placement.rotation =
+        rotation_about_axis(unit_or_zero(w.placement.rotate_axis), w.placement.rotate_angle);
     placement.translation = w.placement.translate;
     geometry::TriangleMesh placed = [&] {
         try {
@@ -149,9 +166,10 @@ Wall build_mesh_wall(const WallDef& w, BuiltScene& built) {
     auto mesh = std::make_shared<const geometry::TriangleMesh>(
         geometry::TriangleMesh::from_triangles(vertices, triangles, 0.0));
     std::ostringstream note;
-    note << "mesh '" << w.name << "' (" << w.file << "): " << rep.triangles << " triangles, " << rep.vertices
-         << " vertices";
-    if (rep.degenerate_triangles) note << ", " << rep.degenerate_triangles << " degenerate triangles dropped";
+    note << "mesh '" << w.name << "' (" << w.file << "): " << rep.triangles << " triangles, "
+         << rep.vertices << " vertices";
+    if (rep.degenerate_triangles)
+        note << ", " << rep.degenerate_triangles << " degenerate triangles dropped";
     if (rep.open_edges) note << ", " << rep.open_edges << " open edges";
     if (rep.non_manifold_edges) note << ", " << rep.non_manifold_edges << " non-manifold edges";
     built.mesh_notes.push_back(note.str());
@@ -178,7 +196,8 @@ void add_bodies(const Scene& scene, BuiltScene& built, coupling::Simulation& sim
     std::size_t mesh_index = 0;
     for (std::size_t k = 0; k < scene.walls.size(); ++k) {
         const WallDef& w = scene.walls[k];
-        const geometry::MeshReport* rep = w.kind == WallKind::Mesh ? &built.mesh_reports[mesh_index++] : nullptr;
+        const geometry::MeshReport* rep =
+            w.kind == WallKind::Mesh ? &built.mesh_reports[mesh_index++] : nullptr;
         if (!w.body) continue;
         const BodyDef& b = *w.body;
         Wall& wall = system.walls[k];
@@ -197,13 +216,16 @@ void add_bodies(const Scene& scene, BuiltScene& built, coupling::Simulation& sim
             double mass = b.mass.value_or(0.0);
             if (!b.mass && b.density) {
                 if (!rep || !rep->has_mass_properties)
-                    throw BuildError(where, "density needs a closed (watertight) mesh to take the volume from; "
-                                            "give mass and inertia instead");
+                    throw BuildError(
+                        where,
+                        "density needs a closed (watertight) mesh to take the volume from; "
+                        "give mass and inertia instead");
                 mass = *b.density * rep->enclosed_volume;
             }
             spec.mass = mass;
             if (b.inertia) {
-                spec.inertia = Mat3{{{b.inertia->x, 0, 0}, {0, b.inertia->y, 0}, {0, 0, b.inertia->z}}};
+                spec.inertia =
+                    Mat3{{{b.inertia->x, 0, 0}, {0, b.inertia->y, 0}, {0, 0, b.inertia->z}}};
             } else if (rep && rep->has_mass_properties) {
                 // Mesh inertia at unit density about its centroid, scaled to
                 // the body's mass, then moved to the body's centre of mass
@@ -214,7 +236,9 @@ void add_bodies(const Scene& scene, BuiltScene& built, coupling::Simulation& sim
                     for (double& c : row) c *= density;
                 spec.inertia = shift_inertia(about_centroid, mass, wall.origin - rep->centroid);
             } else {
-                throw BuildError(where, "a dynamic body needs inertia (its mesh is not closed, or it is not a mesh)");
+                throw BuildError(
+                    where,
+                    "a dynamic body needs inertia (its mesh is not closed, or it is not a mesh)");
             }
             spec.velocity = b.velocity;
             spec.angular_velocity = b.angular_velocity;
@@ -234,7 +258,7 @@ void add_bodies(const Scene& scene, BuiltScene& built, coupling::Simulation& sim
             joint.body = id;
             joint.kind = b.joint.kind == JointKindDef::Hinge    ? coupling::JointKind::Hinge
                          : b.joint.kind == JointKindDef::Slider ? coupling::JointKind::Slider
-                                                                 : coupling::JointKind::Fixed;
+                                                                : coupling::JointKind::Fixed;
             joint.pivot = b.joint.kind == JointKindDef::Hinge ? b.joint.point : wall.origin;
             joint.axis = b.joint.axis;
             joint.limited = b.joint.lower.has_value() && b.joint.upper.has_value();
@@ -242,7 +266,8 @@ void add_bodies(const Scene& scene, BuiltScene& built, coupling::Simulation& sim
             joint.upper = b.joint.upper.value_or(0.0);
             try {
                 sim.rigid.add_joint(joint);
-                if (b.joint.kind == JointKindDef::Slider && (b.joint.stiffness > 0.0 || b.joint.damping > 0.0)) {
+                if (b.joint.kind == JointKindDef::Slider &&
+                    (b.joint.stiffness > 0.0 || b.joint.damping > 0.0)) {
                     coupling::SpringSpec spring;
                     spring.name = w.name + " spring";
                     spring.body = id;
@@ -266,7 +291,8 @@ void add_bodies(const Scene& scene, BuiltScene& built, coupling::Simulation& sim
 double smallest_radius(const ParticleSourceDef& s, const System& system, std::size_t first) {
     if (s.kind != SourceKind::File) return to_engine(s.radius).smallest();
     double r = std::numeric_limits<double>::infinity();
-    for (std::size_t p = first; p < system.particles.size(); ++p) r = std::min(r, system.particles.radius[p]);
+    for (std::size_t p = first; p < system.particles.size(); ++p)
+        r = std::min(r, system.particles.radius[p]);
     return r;
 }
 
@@ -296,7 +322,9 @@ std::size_t read_particle_csv(const std::string& path, System& system,
         std::stringstream ss(line);
         std::string c;
         while (std::getline(ss, c, ',')) {
-            c.erase(std::remove_if(c.begin(), c.end(), [](unsigned char ch) { return std::isspace(ch); }), c.end());
+            c.erase(std::remove_if(c.begin(), c.end(),
+                                   [](unsigned char ch) { return std::isspace(ch); }),
+                    c.end());
             columns.push_back(c);
         }
     }
@@ -327,7 +355,8 @@ std::size_t read_particle_csv(const std::string& path, System& system,
         std::string c;
         while (std::getline(ss, c, ',')) cells.push_back(c);
         if (cells.size() != columns.size())
-            fail("row has " + std::to_string(cells.size()) + " values, header has " + std::to_string(columns.size()));
+            fail("row has " + std::to_string(cells.size()) + " values, header has " +
+                 std::to_string(columns.size()));
         auto number = [&](int col) {
             if (col < 0) return 0.0;
             const std::string& text = cells[col];
@@ -344,7 +373,9 @@ std::size_t read_particle_csv(const std::string& path, System& system,
         std::uint16_t mat = default_material;
         if (cm >= 0) {
             std::string name = cells[cm];
-            name.erase(std::remove_if(name.begin(), name.end(), [](unsigned char ch) { return std::isspace(ch); }), name.end());
+            name.erase(std::remove_if(name.begin(), name.end(),
+                                      [](unsigned char ch) { return std::isspace(ch); }),
+                       name.end());
             mat = material_index(material_names, name);
             if (mat >= material_names.size()) fail("unknown material '" + name + "'");
         }
@@ -364,7 +395,8 @@ std::size_t read_particle_csv(const std::string& path, System& system,
     return added;
 }
 
-BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const BuildOptions& options) {
+BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim,
+                            const BuildOptions& options) {
     BuiltScene built;
     System& system = sim.dem;
     for (const MaterialDef& m : scene.materials) {
@@ -379,11 +411,21 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
     for (const InteractionDefScene& d : scene.interactions) {
         InteractionDef def;
         switch (d.law) {
-            case LawKind::HertzMindlin: def.normal = NormalLaw::HertzMindlin; break;
-            case LawKind::LinearSpring: def.normal = NormalLaw::LinearSpring; break;
-            case LawKind::HystereticSpring: def.normal = NormalLaw::HystereticSpring; break;
-            case LawKind::RockyLinearHysteresis: def.normal = NormalLaw::RockyHysteresis; break;
-            case LawKind::Jkr: def.normal = NormalLaw::Jkr; break;
+            case LawKind::HertzMindlin:
+                def.normal = NormalLaw::HertzMindlin;
+                break;
+            case LawKind::LinearSpring:
+                def.normal = NormalLaw::LinearSpring;
+                break;
+            case LawKind::HystereticSpring:
+                def.normal = NormalLaw::HystereticSpring;
+                break;
+            case LawKind::RockyLinearHysteresis:
+                def.normal = NormalLaw::RockyHysteresis;
+                break;
+            case LawKind::Jkr:
+                def.normal = NormalLaw::Jkr;
+                break;
         }
         def.restitution = d.restitution;
         def.friction = d.friction;
@@ -392,14 +434,18 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
                       : d.rolling_model == RollingKind::Epsd ? RollingLaw::Epsd
                                                              : RollingLaw::Cdt;
         if (d.rolling_damping) def.rolling_damping = *d.rolling_damping;
-        def.characteristic_velocity = d.characteristic_velocity.value_or(estimate_impact_speed(scene));
+        def.characteristic_velocity =
+            d.characteristic_velocity.value_or(estimate_impact_speed(scene));
         def.yield_strength = d.yield_strength.value_or(0.0);
         if (d.damping_factor) def.damping_factor = *d.damping_factor;
-        if (d.tangential_stiffness_factor) def.tangential_stiffness_factor = *d.tangential_stiffness_factor;
+        if (d.tangential_stiffness_factor)
+            def.tangential_stiffness_factor = *d.tangential_stiffness_factor;
         if (d.unloading_floor) def.unloading_floor = *d.unloading_floor;
         if (d.reload_with_loading_stiffness)
-            def.reload = *d.reload_with_loading_stiffness ? RockyReload::Loading : RockyReload::Unloading;
-        if (d.tangential_stiffness_ratio) def.tangential_stiffness_ratio = *d.tangential_stiffness_ratio;
+            def.reload =
+                *d.reload_with_loading_stiffness ? RockyReload::Loading : RockyReload::Unloading;
+        if (d.tangential_stiffness_ratio)
+            def.tangential_stiffness_ratio = *d.tangential_stiffness_ratio;
         def.cohesion_energy_density = d.cohesion_energy_density;
         def.tangential = d.rocky_tangential ? TangentialLaw::RockySliding : TangentialLaw::Mindlin;
         if (d.dynamic_friction) def.dynamic_friction = *d.dynamic_friction;
@@ -447,12 +493,19 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
     for (const WallDef& w : scene.walls) {
         Wall wall;
         switch (w.kind) {
-            case WallKind::Plane: wall = Wall::plane(w.name, w.point, unit_or_zero(w.normal)); break;
-            case WallKind::Box: wall = Wall::box(w.name, w.min, w.max); break;
-            case WallKind::Cylinder:
-                wall = Wall::cylinder(w.name, w.center, unit_or_zero(w.axis), w.radius, w.length, w.caps);
+            case WallKind::Plane:
+                wall = Wall::plane(w.name, w.point, unit_or_zero(w.normal));
                 break;
-            case WallKind::Mesh: wall = build_mesh_wall(w, built); break;
+            case WallKind::Box:
+                wall = Wall::box(w.name, w.min, w.max);
+                break;
+            case WallKind::Cylinder:
+                wall = Wall::cylinder(w.name, w.center, unit_or_zero(w.axis), w.radius, w.length,
+                                      w.caps);
+                break;
+            case WallKind::Mesh:
+                wall = build_mesh_wall(w, built);
+                break;
         }
         wall.material = material_index(built.material_names, w.material);
         if (w.wear) {
@@ -474,7 +527,8 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         }
         if (w.motion.constant()) {
             wall.motion.velocity = w.motion.velocity;
-            wall.motion.angular_velocity = w.motion.rotation_speed * unit_or_zero(w.motion.rotation_axis);
+            wall.motion.angular_velocity =
+                w.motion.rotation_speed * unit_or_zero(w.motion.rotation_axis);
             wall.motion.rotation_point = w.motion.rotation_point;
         } else {
             wall.profile = to_engine(w.motion, wall.origin0);
@@ -489,7 +543,8 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         wall.rotation_at_rebuild = wall.rotation;
         wall.origin_at_rebuild = wall.origin;
         system.walls.push_back(wall);
-        if (std::find(wall_materials.begin(), wall_materials.end(), wall.material) == wall_materials.end())
+        if (std::find(wall_materials.begin(), wall_materials.end(), wall.material) ==
+            wall_materials.end())
             wall_materials.push_back(wall.material);
     }
 
@@ -528,12 +583,14 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             for (int a = 0; a < 3; ++a)
                 if (lo[a] < scene.domain_min[a] || hi[a] > scene.domain_max[a]) {
                     SourceLocation where = s.where;
-                    where.key_path += s.kind == SourceKind::Fill ? ".fill.region" : ".stream.region";
+                    where.key_path +=
+                        s.kind == SourceKind::Fill ? ".fill.region" : ".stream.region";
                     const char* axis_name[3] = {"x", "y", "z"};
-                    throw BuildError(where, std::string("the region spans ") + axis_name[a] + " from " +
-                                                std::to_string(lo[a]) + " to " + std::to_string(hi[a]) +
-                                                " m, outside the domain (" + std::to_string(scene.domain_min[a]) +
-                                                " to " + std::to_string(scene.domain_max[a]) +
+                    throw BuildError(where, std::string("the region spans ") + axis_name[a] +
+                                                " from " + std::to_string(lo[a]) + " to " +
+                                                std::to_string(hi[a]) + " m, outside the domain (" +
+                                                std::to_string(scene.domain_min[a]) + " to " +
+                                                std::to_string(scene.domain_max[a]) +
                                                 " m); particles there would be removed at once");
                 }
         }
@@ -568,17 +625,21 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
                 // A particle file may name materials of its own: every pair
                 // they can form must be defined (the loader checked the rest).
                 std::vector<char> seen(nm, 0);
-                for (std::size_t p = first; p < system.particles.size(); ++p) seen[system.particles.material[p]] = 1;
+                for (std::size_t p = first; p < system.particles.size(); ++p)
+                    seen[system.particles.material[p]] = 1;
                 for (std::size_t m = 0; m < nm; ++m) {
                     if (!seen[m]) continue;
                     auto require = [&](std::size_t other, const char* what) {
                         if (defined[m * nm + other]) return;
-                        throw BuildError(s.where, "particle file '" + s.file + "' uses material '" + built.material_names[m] +
-                                                      "', which has no interaction with " + what + " '" +
-                                                      built.material_names[other] + "'; add it under interactions");
+                        throw BuildError(s.where, "particle file '" + s.file + "' uses material '" +
+                                                      built.material_names[m] +
+                                                      "', which has no interaction with " + what +
+                                                      " '" + built.material_names[other] +
+                                                      "'; add it under interactions");
                     };
                     for (const ParticleSourceDef& other : scene.particles)
-                        require(material_index(built.material_names, other.material), "particle material");
+                        require(material_index(built.material_names, other.material),
+                                "particle material");
                     for (std::uint16_t w : wall_materials) require(w, "wall material");
                     for (std::size_t o = 0; o < nm; ++o)
                         if (seen[o]) require(o, "particle material");
@@ -596,18 +657,23 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             }
         }
         for (std::size_t p = first; p < system.particles.size(); ++p)
-            if (!(system.particles.mass[p] > 0.0) || !std::isfinite(system.particles.inv_inertia[p]))
-                throw BuildError(s.where, "a particle of radius " + std::to_string(system.particles.radius[p]) +
-                                              " m has no representable mass or inertia; radii must be physical");
+            if (!(system.particles.mass[p] > 0.0) ||
+                !std::isfinite(system.particles.inv_inertia[p]))
+                throw BuildError(
+                    s.where, "a particle of radius " + std::to_string(system.particles.radius[p]) +
+                                 " m has no representable mass or inertia; radii must be physical");
         if (s.kind != SourceKind::File || system.particles.size() > first)
             species.push_back(SpeciesExtent{mat, smallest_radius(s, system, first)});
     }
     // File sources may carry several materials: one species per material seen.
     for (std::size_t p = 0; p < system.particles.size(); ++p) {
         const std::uint16_t m = system.particles.material[p];
-        auto it = std::find_if(species.begin(), species.end(), [&](const SpeciesExtent& e) { return e.material == m; });
-        if (it == species.end()) species.push_back(SpeciesExtent{m, system.particles.radius[p]});
-        else it->min_radius = std::min(it->min_radius, system.particles.radius[p]);
+        auto it = std::find_if(species.begin(), species.end(),
+                               [&](const SpeciesExtent& e) { return e.material == m; });
+        if (it == species.end())
+            species.push_back(SpeciesExtent{m, system.particles.radius[p]});
+        else
+            it->min_radius = std::min(it->min_radius, system.particles.radius[p]);
     }
     // A bond joins two particles (force-laws.md 6.5: particle-particle only):
     // a bond block on a pair whose material no particle source uses (a wall
@@ -616,10 +682,12 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
         if (!d.bond) continue;
         for (const std::string& name : {d.material_a, d.material_b}) {
             const std::uint16_t m = material_index(built.material_names, name);
-            if (std::none_of(species.begin(), species.end(), [&](const SpeciesExtent& e) { return e.material == m; }))
-                throw BuildError(d.where, "bond: no particle has material '" + name +
-                                              "' (bonds join particles only, never a particle and a wall; "
-                                              "remove the bond block or give particles that material)");
+            if (std::none_of(species.begin(), species.end(),
+                             [&](const SpeciesExtent& e) { return e.material == m; }))
+                throw BuildError(d.where,
+                                 "bond: no particle has material '" + name +
+                                     "' (bonds join particles only, never a particle and a wall; "
+                                     "remove the bond block or give particles that material)");
         }
     }
     if (!built.streams.empty()) {
@@ -668,9 +736,11 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim, const
             std::ostringstream msg;
             msg << "dt = " << system.dt << " s is above the stable limit " << built.estimate.limit
                 << " s (the smaller of the Rayleigh time " << built.estimate.rayleigh
-                << " s and 1/10 of the shortest contact time " << built.estimate.contact_time << " s, "
-                << built.estimate.contact_pair << "); use dt: auto (" << built.estimate.recommended
-                << " s) or a smaller value, or pass --allow-large-dt if you know what you are doing";
+                << " s and 1/10 of the shortest contact time " << built.estimate.contact_time
+                << " s, " << built.estimate.contact_pair << "); use dt: auto ("
+                << built.estimate.recommended
+                << " s) or a smaller value, or pass --allow-large-dt if you know what you are "
+                   "doing";
             SourceLocation where = scene.dt_where;
             if (where.file.empty()) where.file = scene.path;
             if (where.key_path.empty()) where.key_path = "time.dt";

@@ -20,7 +20,7 @@ namespace grist::scene {
 // row in a particle file, a time step above the stable limit), located in
 // the scene or particle file.
 class BuildError : public std::runtime_error {
-public:
+  public:
     BuildError(SourceLocation where, const std::string& message);
     SourceLocation where;
     std::string detail;

@@ -1,8 +1,8 @@
 // The `grist` command line: grist run | check SCENE [options], --help, --version.
+#include <unistd.h>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <unistd.h>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -84,7 +84,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 // libgomp reads this once, at load, so grist re-executes itself once with
 // GOMP_SPINCOUNT=10000 unless the user chose OMP_WAIT_POLICY or GOMP_SPINCOUNT.
 static void choose_wait_policy(char** argv) {
-    if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
+    if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr)
+        return;
     if (setenv("GOMP_SPINCOUNT", "10000", 1) != 0) return;
     execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
 }
@@ -115,8 +116,8 @@ int main(int argc, char** argv) {
     }
     grist::scene::RunOptions options;
     std::string scene;
-    const std::vector<std::string> flags{"--out", "--threads", "--set", "--allow-large-dt", "--quiet",
-                                         "--no-simd"};
+    const std::vector<std::string> flags{"--out",   "--threads", "--set", "--allow-large-dt",
+                                         "--quiet", "--no-simd"};
     for (std::size_t k = 1; k < args.size(); ++k) {
         const std::string& a = args[k];
         auto value = [&](const std::string& flag) -> const std::string* {
@@ -134,7 +135,8 @@ int main(int argc, char** argv) {
             char* end = nullptr;
             const long n = std::strtol(v->c_str(), &end, 10);
             if (end == v->c_str() || *end != '\0' || n < 1 || n > 1024)
-                return usage_error("--threads takes a whole number from 1 to 1024, not '" + *v + "'");
+                return usage_error("--threads takes a whole number from 1 to 1024, not '" + *v +
+                                   "'");
             options.threads = static_cast<int>(n);
         } else if (a == "--set") {
             const std::string* v = value(a);
@@ -163,7 +165,8 @@ int main(int argc, char** argv) {
         }
     }
     if (scene.empty()) return usage_error(command + " needs a scene file");
-    if (command == "check" && !options.out_dir.empty()) return usage_error("check writes no outputs; --out does not apply");
+    if (command == "check" && !options.out_dir.empty())
+        return usage_error("check writes no outputs; --out does not apply");
     return command == "run" ? grist::scene::run_scene(scene, options)
                             : grist::scene::check_scene(scene, options);
 }

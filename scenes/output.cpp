@@ -28,7 +28,8 @@ extern char** environ;
 
 namespace grist::output {
 
-std::string vtp_polydata_opening(double time, std::size_t points, const char* cell_kind, std::size_t cells) {
+std::string vtp_polydata_opening(double time, std::size_t points, const char* cell_kind,
+                                 std::size_t cells) {
     std::string xml =
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
         "byte_order=\"LittleEndian\">\n";
@@ -38,8 +39,8 @@ std::string vtp_polydata_opening(double time, std::size_t points, const char* ce
         xml += name;
         xml += "\" NumberOfTuples=\"1\" format=\"ascii\">" + format_number(time) + "</DataArray>\n";
     }
-    xml += "    </FieldData>\n    <Piece NumberOfPoints=\"" + std::to_string(points) + "\" NumberOf" + cell_kind +
-           "=\"" + std::to_string(cells) + "\">\n      <Points>\n";
+    xml += "    </FieldData>\n    <Piece NumberOfPoints=\"" + std::to_string(points) +
+           "\" NumberOf" + cell_kind + "=\"" + std::to_string(cells) + "\">\n      <Points>\n";
     xml += "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
     return xml;
 }
@@ -50,8 +51,8 @@ namespace {
 
 void append_number(std::string& out, double value) {
     std::array<char, 32> buf{};
-    const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), value,
-                                 std::chars_format::general, 17);
+    const auto r =
+        std::to_chars(buf.data(), buf.data() + buf.size(), value, std::chars_format::general, 17);
     out.append(buf.data(), r.ptr);
 }
 
@@ -93,15 +94,32 @@ bool is_csv_safe(std::string_view s) {
 void append_xml_attribute(std::string& out, std::string_view s) {
     for (const char c : s) {
         switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            case '\n': out += "&#10;"; break;
-            case '\r': out += "&#13;"; break;
-            case '\t': out += "&#9;"; break;
-            default: out += c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            case '\'':
+                out += "&apos;";
+                break;
+            case '\n':
+                out += "&#10;";
+                break;
+            case '\r':
+                out += "&#13;";
+                break;
+            case '\t':
+                out += "&#9;";
+                break;
+            default:
+                out += c;
         }
     }
 }
@@ -111,13 +129,27 @@ void append_json_string(std::string& out, std::string_view s) {
     for (const char c : s) {
         const auto u = static_cast<unsigned char>(c);
         switch (c) {
-            case '"': out += "\\\""; break;
-            case '\\': out += "\\\\"; break;
-            case '\n': out += "\\n"; break;
-            case '\r': out += "\\r"; break;
-            case '\t': out += "\\t"; break;
-            case '\b': out += "\\b"; break;
-            case '\f': out += "\\f"; break;
+            case '"':
+                out += "\\\"";
+                break;
+            case '\\':
+                out += "\\\\";
+                break;
+            case '\n':
+                out += "\\n";
+                break;
+            case '\r':
+                out += "\\r";
+                break;
+            case '\t':
+                out += "\\t";
+                break;
+            case '\b':
+                out += "\\b";
+                break;
+            case '\f':
+                out += "\\f";
+                break;
             default:
                 if (u < 0x20) {
                     static constexpr char hex[] = "0123456789abcdef";
@@ -191,9 +223,8 @@ void write_file_atomically(const fs::path& path, const std::function<void(std::o
 }
 
 void write_file_atomically(const fs::path& path, std::string_view contents) {
-    write_file_atomically(path, [contents](std::ostream& os) {
-        write_bytes(os, contents.data(), contents.size());
-    });
+    write_file_atomically(
+        path, [contents](std::ostream& os) { write_bytes(os, contents.data(), contents.size()); });
 }
 
 // ---------------------------------------------------------------- VTP
@@ -372,7 +403,9 @@ void TimeSeriesCsv::add_row(const std::vector<double>& values) {
     ++rows_;
 }
 
-void TimeSeriesCsv::flush() { write_file_atomically(path_, text_); }
+void TimeSeriesCsv::flush() {
+    write_file_atomically(path_, text_);
+}
 
 void write_particles_csv(const fs::path& file, const ParticleStore& p,
                          const std::vector<std::string>& material_names) {
@@ -580,8 +613,7 @@ std::string run_gnuplot(const fs::path& exe, const fs::path& script, const fs::p
     posix_spawn_file_actions_t actions;
     if (posix_spawn_file_actions_init(&actions) != 0) return "cannot prepare to start gnuplot";
     posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
     std::string arg0 = exe.string(), arg1 = script.string();
     std::array<char*, 3> argv = {arg0.data(), arg1.data(), nullptr};
@@ -591,7 +623,8 @@ std::string run_gnuplot(const fs::path& exe, const fs::path& script, const fs::p
     if (rc != 0) return "cannot start " + arg0 + ": " + std::strerror(rc);
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0) {
-        if (errno != EINTR) return std::string("waiting for gnuplot failed: ") + std::strerror(errno);
+        if (errno != EINTR)
+            return std::string("waiting for gnuplot failed: ") + std::strerror(errno);
     }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {};
     std::string what = WIFEXITED(status)
@@ -606,9 +639,8 @@ std::string run_gnuplot(const fs::path& exe, const fs::path& script, const fs::p
 
 bool plot_time_series_png(const fs::path& csv, const fs::path& png, const std::string& title,
                           const std::string& x_column, const std::vector<std::string>& y_columns,
-                          const std::string& y_label, std::string* error,
-                          const fs::path& gnuplot, const std::vector<std::string>& x_each,
-                          const std::string& x_label) {
+                          const std::string& y_label, std::string* error, const fs::path& gnuplot,
+                          const std::vector<std::string>& x_each, const std::string& x_label) {
     auto fail = [&](std::string message) {
         if (error != nullptr) *error = std::move(message);
         return false;
@@ -647,7 +679,8 @@ bool plot_time_series_png(const fs::path& csv, const fs::path& png, const std::s
         for (std::size_t k = 0; k < x_each.size(); ++k) {
             xcols[k] = column_of(x_each[k]);
             if (xcols[k] < 0)
-                return fail("plot " + png.string() + ": column \"" + x_each[k] + "\" is not in " + csv.string());
+                return fail("plot " + png.string() + ": column \"" + x_each[k] + "\" is not in " +
+                            csv.string());
         }
         std::vector<long> ycols;
         for (const std::string& y : y_columns) {

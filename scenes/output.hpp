@@ -30,7 +30,8 @@ std::string format_number(double value);
 // bond frames: the header, field data TIME and TimeValue (= time), the
 // Piece with `points` points and `cells` cells of `cell_kind` ("Polys" or
 // "Lines"), up to and including the opening of the Points' data array.
-std::string vtp_polydata_opening(double time, std::size_t points, const char* cell_kind, std::size_t cells);
+std::string vtp_polydata_opening(double time, std::size_t points, const char* cell_kind,
+                                 std::size_t cells);
 
 // Writes `contents` to `path` through `path + ".tmp"` and a rename. Throws
 // std::runtime_error naming the path when the file cannot be written or
@@ -57,7 +58,7 @@ void write_particles_vtp(const std::filesystem::path& file, const ParticleStore&
 // added so far. Frame paths are written as given (relative to the .pvd's
 // folder, as ParaView resolves them).
 class PvdSeries {
-public:
+  public:
     struct Frame {
         double time;
         std::string file;
@@ -71,7 +72,7 @@ public:
     const std::filesystem::path& path() const { return path_; }
     const std::vector<Frame>& frames() const { return frames_; }
 
-private:
+  private:
     std::filesystem::path path_;
     std::vector<Frame> frames_;
 };
@@ -81,7 +82,7 @@ private:
 // as format_number). The destructor does not flush. Column names must be
 // non-empty and free of commas, quotes and line breaks (std::invalid_argument).
 class TimeSeriesCsv {
-public:
+  public:
     TimeSeriesCsv(std::filesystem::path file, std::vector<std::string> columns);
 
     // Throws std::invalid_argument unless values.size() == columns().size().
@@ -92,7 +93,7 @@ public:
     const std::vector<std::string>& columns() const { return columns_; }
     std::size_t row_count() const { return rows_; }
 
-private:
+  private:
     std::filesystem::path path_;
     std::vector<std::string> columns_;
     std::string text_;  // header and rows, already formatted
@@ -115,7 +116,7 @@ void write_particles_csv(const std::filesystem::path& file, const ParticleStore&
 // (quotes, backslashes, control characters), other bytes pass through, so
 // UTF-8 stays UTF-8.
 class JsonObject {
-public:
+  public:
     void set(std::string key, double value);
     void set(std::string key, bool value);
     void set(std::string key, std::string value);
@@ -124,8 +125,7 @@ public:
     void set(std::string key, const std::vector<double>& values);  // array of numbers
     // Any integer type except bool, written exactly (no round trip through double).
     template <std::integral T>
-        requires(!std::same_as<T, bool>)
-    void set(std::string key, T value) {
+    requires(!std::same_as<T, bool>) void set(std::string key, T value) {
         if constexpr (std::is_signed_v<T>)
             set_signed(std::move(key), static_cast<std::int64_t>(value));
         else
@@ -138,7 +138,7 @@ public:
     // Pretty-printed with two-space indentation, no trailing newline.
     std::string dump() const;
 
-private:
+  private:
     struct Entry {
         std::string key;
         std::string scalar;  // formatted value, unless child >= 0
@@ -169,7 +169,8 @@ bool plot_time_series_png(const std::filesystem::path& csv, const std::filesyste
                           const std::string& title, const std::string& x_column,
                           const std::vector<std::string>& y_columns, const std::string& y_label,
                           std::string* error, const std::filesystem::path& gnuplot = {},
-                          const std::vector<std::string>& x_each = {}, const std::string& x_label = {});
+                          const std::vector<std::string>& x_each = {},
+                          const std::string& x_label = {});
 // x_each (optional, one per y column) draws y_columns[k] against x_each[k];
 // x_label (optional) replaces x_column as the x axis label.
 

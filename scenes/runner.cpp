@@ -33,7 +33,9 @@ namespace fs = std::filesystem;
 namespace {
 
 volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+extern "C" void on_stop_signal(int sig) {
+    g_stop_signal = sig;
+}
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -42,10 +44,14 @@ double seconds_since(Clock::time_point t0) {
 
 std::string format_seconds(double s) {
     char buf[64];
-    if (s < 10) std::snprintf(buf, sizeof buf, "%.2g s", s);
-    else if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
-    else if (s < 7200) std::snprintf(buf, sizeof buf, "%.1f min", s / 60.0);
-    else std::snprintf(buf, sizeof buf, "%.1f h", s / 3600.0);
+    if (s < 10)
+        std::snprintf(buf, sizeof buf, "%.2g s", s);
+    else if (s < 120)
+        std::snprintf(buf, sizeof buf, "%.0f s", s);
+    else if (s < 7200)
+        std::snprintf(buf, sizeof buf, "%.1f min", s / 60.0);
+    else
+        std::snprintf(buf, sizeof buf, "%.1f h", s / 3600.0);
     return buf;
 }
 
@@ -58,9 +64,10 @@ void check_output_names(const Scene& scene) {
         if (name.find_first_of(",\"\r\n") == std::string::npos) return;
         SourceLocation at = where;
         at.key_path += ".name";
-        problems.push_back({at, std::string(what) + " name '" + name +
-                                    "' cannot contain commas, quotes or line breaks (it is written into "
-                                    "CSV outputs)"});
+        problems.push_back(
+            {at, std::string(what) + " name '" + name +
+                     "' cannot contain commas, quotes or line breaks (it is written into "
+                     "CSV outputs)"});
     };
     for (const WallDef& w : scene.walls) {
         check(w.name, w.where, "wall");
@@ -68,8 +75,9 @@ void check_output_names(const Scene& scene) {
         if (w.kind == WallKind::Mesh && w.name.find_first_of("/\\") != std::string::npos) {
             SourceLocation at = w.where;
             at.key_path += ".name";
-            problems.push_back({at, "mesh wall name '" + w.name +
-                                        "' cannot contain / or \\ (it names the wall's files in geometry/)"});
+            problems.push_back(
+                {at, "mesh wall name '" + w.name +
+                         "' cannot contain / or \\ (it names the wall's files in geometry/)"});
         }
     }
     // Plot files must not collide with each other or with kinetic_energy.png.
@@ -78,9 +86,10 @@ void check_output_names(const Scene& scene) {
         if (std::find(plot_files.begin(), plot_files.end(), p.file) != plot_files.end()) {
             SourceLocation at = p.where;
             at.key_path += ".file";
-            problems.push_back({at, "plot file '" + p.file + "' is already written by " +
-                                        (p.file == "kinetic_energy.png" ? std::string("the kinetic energy plot")
-                                                                        : std::string("another plot"))});
+            problems.push_back(
+                {at, "plot file '" + p.file + "' is already written by " +
+                         (p.file == "kinetic_energy.png" ? std::string("the kinetic energy plot")
+                                                         : std::string("another plot"))});
         }
         plot_files.push_back(p.file);
     }
@@ -95,7 +104,7 @@ const std::vector<std::string> kEnergyColumns = {
     "energy_dissipated",   "energy_residual",  "energy_relative_residual"};
 
 const std::vector<std::string> kSeriesColumns = {"time", "particles", "kinetic_energy", "contacts",
-                                                  "max_overlap_over_radius"};
+                                                 "max_overlap_over_radius"};
 
 // series.csv: the columns above, the bond counts in scenes with bonds and
 // the particles' temperatures with heat on.
@@ -138,14 +147,18 @@ TemperatureStats temperature_stats(const ParticleStore& p) {
 
 // Walls that move (prescribed motion or a Bullet body) also get their
 // origin's position and velocity in walls.csv.
-bool wall_moves(const Wall& w) { return w.externally_driven || w.profile.moving() || w.motion.moving(); }
+bool wall_moves(const Wall& w) {
+    return w.externally_driven || w.profile.moving() || w.motion.moving();
+}
 
 std::vector<std::string> wall_csv_columns(const System& dem) {
     std::vector<std::string> columns{"time"};
     for (const Wall& w : dem.walls) {
-        for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"}) columns.push_back(w.name + c);
+        for (const char* c : {"_fx", "_fy", "_fz", "_tx", "_ty", "_tz"})
+            columns.push_back(w.name + c);
         if (wall_moves(w))
-            for (const char* c : {"_x", "_y", "_z", "_vx", "_vy", "_vz"}) columns.push_back(w.name + c);
+            for (const char* c : {"_x", "_y", "_z", "_vx", "_vy", "_vz"})
+                columns.push_back(w.name + c);
         if (dem.heat && dem.heat->wall_fixed(static_cast<std::size_t>(&w - dem.walls.data())))
             columns.push_back(w.name + "_heat_flow");
     }
@@ -177,9 +190,11 @@ std::string plot_source(const PlotDef& plot, const System& dem) {
             missing += " '" + plot.x_each[k] + "'";
     std::string known;
     for (const std::string& c : walls) known += " " + c;
-    throw BuildError(plot.where, missing.empty()
-                                     ? "x and y columns must all be in the same file (series.csv or walls.csv)"
-                                     : "no column" + missing + " in series.csv or walls.csv; walls.csv has:" + known);
+    throw BuildError(
+        plot.where,
+        missing.empty()
+            ? "x and y columns must all be in the same file (series.csv or walls.csv)"
+            : "no column" + missing + " in series.csv or walls.csv; walls.csv has:" + known);
 }
 
 // Loads, validates and builds; prints every problem and returns false on
@@ -204,7 +219,8 @@ bool prepare(const std::string& scene_path, const RunOptions& options, Scene& sc
     return true;
 }
 
-void print_time_step_report(const Scene& scene, const coupling::Simulation& sim, const BuiltScene& built) {
+void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
+                            const BuiltScene& built) {
     const TimeStepEstimate& e = built.estimate;
     const System& s = sim.dem;
     std::printf("scene          %s (%s)\n", scene.name.c_str(), scene.path.c_str());
@@ -221,7 +237,8 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
                 built.dt_auto ? "auto" : "given", s.dt / e.rayleigh, e.contact_time / s.dt);
     std::printf("dt limit       %.4g s (recommended %.4g s)\n", e.limit, e.recommended);
     std::printf("skin           %.4g m\n", s.neighbor.skin);
-    for (const std::string& note : built.mesh_notes) std::printf("mesh           %s\n", note.c_str());
+    for (const std::string& note : built.mesh_notes)
+        std::printf("mesh           %s\n", note.c_str());
     if (s.heat) {
         std::size_t fixed = 0;
         for (std::size_t k = 0; k < s.walls.size(); ++k) fixed += s.heat->wall_fixed(k);
@@ -238,7 +255,8 @@ void print_time_step_report(const Scene& scene, const coupling::Simulation& sim,
 void remove_previous_outputs(const fs::path& dir, const std::vector<PlotDef>& plots) {
     std::error_code ec;
     for (const PlotDef& p : plots)
-        for (const char* suffix : {"", ".tmp", ".tmp.gp", ".tmp.log"}) fs::remove(dir / (p.file + suffix), ec);
+        for (const char* suffix : {"", ".tmp", ".tmp.gp", ".tmp.log"})
+            fs::remove(dir / (p.file + suffix), ec);
     for (const std::string name :
          {"summary.json", "particles.pvd", "geometry.pvd", "bonds.pvd", "series.csv", "walls.csv",
           "kinetic_energy.png", "final_particles.csv", "wear_summary.csv"})
@@ -296,8 +314,8 @@ int check_scene(const std::string& scene_path, const RunOptions& options) {
             finite = sim.step();
         } catch (const std::exception& e) {
             std::fflush(stdout);
-            std::cerr << "grist: error: the trial run failed: step " << trial + 1 << " failed: " << e.what()
-                      << "\n";
+            std::cerr << "grist: error: the trial run failed: step " << trial + 1
+                      << " failed: " << e.what() << "\n";
             return kExitFailure;
         }
         ++trial;
@@ -322,21 +340,27 @@ int check_scene(const std::string& scene_path, const RunOptions& options) {
             const double count = req.mass_rate * t_on / mass;
             added += count;
             // Inserted linearly over t_on, then present until the end.
-            added_steps += count * (0.5 * t_on + std::max(0.0, scene.duration - std::min(req.stop, scene.duration))) /
-                           sim.dem.dt;
+            added_steps +=
+                count *
+                (0.5 * t_on + std::max(0.0, scene.duration - std::min(req.stop, scene.duration))) /
+                sim.dem.dt;
         }
-        const double rate = 5.0e6 * omp_get_max_threads();  // dense-bed rate per core, docs/performance.md
-        std::printf("streams        add about %.0f particles: about %.3g particle-steps more, %s at %.3g "
-                    "particle-steps/s\n",
-                    added, added_steps, format_seconds(added_steps / rate).c_str(), rate);
+        const double rate =
+            5.0e6 * omp_get_max_threads();  // dense-bed rate per core, docs/performance.md
+        std::printf(
+            "streams        add about %.0f particles: about %.3g particle-steps more, %s at %.3g "
+            "particle-steps/s\n",
+            added, added_steps, format_seconds(added_steps / rate).c_str(), rate);
     }
-    std::printf("cost           %.3g particle-steps at start; a %d-step trial ran at %.3g particle-steps/s "
-                "on %d thread(s): about %s for the run\n",
-                steps * static_cast<double>(n0), trial, particle_steps / std::max(elapsed, 1e-12),
-                omp_get_max_threads(), format_seconds(per_step * steps).c_str());
+    std::printf(
+        "cost           %.3g particle-steps at start; a %d-step trial ran at %.3g particle-steps/s "
+        "on %d thread(s): about %s for the run\n",
+        steps * static_cast<double>(n0), trial, particle_steps / std::max(elapsed, 1e-12),
+        omp_get_max_threads(), format_seconds(per_step * steps).c_str());
     if (!finite) {
         std::fflush(stdout);
-        std::cerr << "grist: error: the trial run failed: " << nonfinite_message(*sim.dem.nonfinite())
+        std::cerr << "grist: error: the trial run failed: "
+                  << nonfinite_message(*sim.dem.nonfinite())
                   << "\ngrist: `grist run` would stop there too\n";
         return kExitFailure;
     }
@@ -447,10 +471,11 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         std::vector<double> row{dem.time};
         for (std::size_t k = 0; k < dem.walls.size(); ++k) {
             const Wall& w = dem.walls[k];
-            for (double v : {w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z}) row.push_back(v);
+            for (double v : {w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z})
+                row.push_back(v);
             if (moving_walls[k])
-                for (double v : {w.origin.x, w.origin.y, w.origin.z, w.velocity_now.x, w.velocity_now.y,
-                                 w.velocity_now.z})
+                for (double v : {w.origin.x, w.origin.y, w.origin.z, w.velocity_now.x,
+                                 w.velocity_now.y, w.velocity_now.z})
                     row.push_back(v);
             if (dem.heat && dem.heat->wall_fixed(k))
                 row.push_back(k < dem.heat->wall_heat_flow().size() ? dem.heat->wall_heat_flow()[k]
@@ -517,28 +542,35 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             const double since = seconds_since(last_report);
             if ((tty && since > 0.25) || (!options.quiet && !tty && since > 10.0)) {
                 last_report = Clock::now();
-                const double frac = static_cast<double>(done + 1) / static_cast<double>(total_steps);
+                const double frac =
+                    static_cast<double>(done + 1) / static_cast<double>(total_steps);
                 const double elapsed = seconds_since(wall_start);
                 const double eta = elapsed * (1.0 - frac) / std::max(frac, 1e-12);
                 const double rate = particle_steps / std::max(loop_seconds, 1e-12);
                 if (tty) {
                     const int width = 30, filled = static_cast<int>(frac * width);
-                    std::fprintf(stderr, "\r[%s%s] %5.1f%%  t = %.4g / %.4g s  ETA %s  %.3g particle-steps/s   ",
-                                 std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
-                                 100.0 * frac, dem.time, duration, format_seconds(eta).c_str(), rate);
+                    std::fprintf(
+                        stderr,
+                        "\r[%s%s] %5.1f%%  t = %.4g / %.4g s  ETA %s  %.3g particle-steps/s   ",
+                        std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
+                        100.0 * frac, dem.time, duration, format_seconds(eta).c_str(), rate);
                 } else {
-                    std::fprintf(stderr, "grist: %5.1f%%  t = %.4g / %.4g s  ETA %s  %.3g particle-steps/s\n",
-                                 100.0 * frac, dem.time, duration, format_seconds(eta).c_str(), rate);
+                    std::fprintf(
+                        stderr,
+                        "grist: %5.1f%%  t = %.4g / %.4g s  ETA %s  %.3g particle-steps/s\n",
+                        100.0 * frac, dem.time, duration, format_seconds(eta).c_str(), rate);
                 }
                 std::fflush(stderr);
             }
         }
         if (tty) std::fprintf(stderr, "\n");
-        const std::string status = !failure.empty() ? "failed" : (g_stop_signal ? "interrupted" : "completed");
+        const std::string status =
+            !failure.empty() ? "failed" : (g_stop_signal ? "interrupted" : "completed");
         if (failure.empty()) {
             if (dem.time > last_frame_time) write_frame();
             if (last_log_time < dem.time) log_row();
-            output::write_particles_csv(out / "final_particles.csv", dem.particles, built.material_names);
+            output::write_particles_csv(out / "final_particles.csv", dem.particles,
+                                        built.material_names);
         }
         series.flush();
         wall_series.flush();
@@ -548,22 +580,29 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
         if (scene.output.plot && failure.empty()) {
             plotted = output::plot_time_series_png(out / "series.csv", out / "kinetic_energy.png",
                                                    scene.name + ": kinetic energy of the particles",
-                                                   "time", {"kinetic_energy"}, "kinetic energy (J)", &plot_error);
+                                                   "time", {"kinetic_energy"}, "kinetic energy (J)",
+                                                   &plot_error);
             if (!plotted) std::cerr << "grist: warning: no plot written: " << plot_error << "\n";
             for (const PlotDef& plot : scene.output.plots) {
                 std::string y_label = plot.y_label;
                 if (y_label.empty())
-                    for (const std::string& y : plot.y) y_label += (y_label.empty() ? "" : ", ") + y;
-                const std::string title = plot.title.empty() ? scene.name + ": " + plot.file : plot.title;
+                    for (const std::string& y : plot.y)
+                        y_label += (y_label.empty() ? "" : ", ") + y;
+                const std::string title =
+                    plot.title.empty() ? scene.name + ": " + plot.file : plot.title;
                 std::string x_label = plot.x_label;
                 if (x_label.empty())
-                    for (const std::string& x : plot.x_each.empty() ? std::vector<std::string>{plot.x} : plot.x_each)
-                        if (x_label.find(x) == std::string::npos) x_label += (x_label.empty() ? "" : ", ") + x;
-                if (output::plot_time_series_png(out / plot_source(plot, dem), out / plot.file, title, plot.x, plot.y,
-                                                 y_label, &plot_error, {}, plot.x_each, x_label))
+                    for (const std::string& x :
+                         plot.x_each.empty() ? std::vector<std::string>{plot.x} : plot.x_each)
+                        if (x_label.find(x) == std::string::npos)
+                            x_label += (x_label.empty() ? "" : ", ") + x;
+                if (output::plot_time_series_png(out / plot_source(plot, dem), out / plot.file,
+                                                 title, plot.x, plot.y, y_label, &plot_error, {},
+                                                 plot.x_each, x_label))
                     written_plots.push_back(plot.file);
                 else
-                    std::cerr << "grist: warning: " << plot.file << " not written: " << plot_error << "\n";
+                    std::cerr << "grist: warning: " << plot.file << " not written: " << plot_error
+                              << "\n";
             }
         }
 
@@ -630,7 +669,8 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             summary.set("energy_audit", e);
         }
         summary.set("neighbor_rebuilds", static_cast<std::uint64_t>(dem.rebuild_count()));
-        summary.set("mesh_candidate_rebuilds", static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
+        summary.set("mesh_candidate_rebuilds",
+                    static_cast<std::uint64_t>(dem.mesh_rebuild_count()));
         summary.set("frames", static_cast<std::int64_t>(frame));
         if (!wear.empty()) summary.set("wear", output::wear_summary_json(wear));
         if (dem.bonds.enabled()) {
@@ -666,13 +706,16 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
 
         if (!failure.empty()) {
             std::cerr << "grist: error: " << failure << "\n"
-                      << "grist: run stopped; partial results in " << out.string() << " (summary.json status \"failed\")\n";
+                      << "grist: run stopped; partial results in " << out.string()
+                      << " (summary.json status \"failed\")\n";
             return kExitFailure;
         }
         if (!options.quiet) {
-            std::printf("%s: %llu steps, %zu particles, %.3g particle-steps/s on %d thread(s), loop %.3g s\n",
-                        status.c_str(), static_cast<unsigned long long>(done), dem.particles.size(),
-                        particle_steps / std::max(loop_seconds, 1e-12), threads, loop_seconds);
+            std::printf(
+                "%s: %llu steps, %zu particles, %.3g particle-steps/s on %d thread(s), loop %.3g "
+                "s\n",
+                status.c_str(), static_cast<unsigned long long>(done), dem.particles.size(),
+                particle_steps / std::max(loop_seconds, 1e-12), threads, loop_seconds);
             std::string extra = geometry_pvd ? ", geometry.pvd (ParaView)" : "";
             if (bonds_pvd) extra += ", bonds.pvd (ParaView)";
             if (plotted) extra += ", kinetic_energy.png";
@@ -681,11 +724,13 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                 std::fputs(output::wear_summary_text(wear).c_str(), stdout);
                 extra += ", wear_summary.csv";
             }
-            std::printf("outputs in %s: particles.pvd (ParaView), series.csv, walls.csv, summary.json%s\n",
-                        out.string().c_str(), extra.c_str());
+            std::printf(
+                "outputs in %s: particles.pvd (ParaView), series.csv, walls.csv, summary.json%s\n",
+                out.string().c_str(), extra.c_str());
         }
         if (g_stop_signal) {
-            std::cerr << "grist: interrupted at t = " << dem.time << " s; outputs are valid up to there\n";
+            std::cerr << "grist: interrupted at t = " << dem.time
+                      << " s; outputs are valid up to there\n";
             return kExitInterrupted;
         }
     } catch (const std::exception& e) {

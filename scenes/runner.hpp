@@ -13,14 +13,14 @@ struct RunOptions {
     int threads = 0;                     // 0 = OpenMP default
     std::vector<std::string> overrides;  // --set key.path=value
     bool allow_large_dt = false;
-    bool quiet = false;                  // no progress output
-    bool no_simd = false;                // --no-simd: scalar kernels only (same bits, slower)
+    bool quiet = false;    // no progress output
+    bool no_simd = false;  // --no-simd: scalar kernels only (same bits, slower)
 };
 
 // Exit codes shared by the commands.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;      // the run failed (non-finite state, I/O)
-inline constexpr int kExitBadInput = 2;     // scene or command line refused
+inline constexpr int kExitFailure = 1;   // the run failed (non-finite state, I/O)
+inline constexpr int kExitBadInput = 2;  // scene or command line refused
 inline constexpr int kExitInterrupted = 130;
 
 int run_scene(const std::string& scene_path, const RunOptions& options);

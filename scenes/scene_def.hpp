@@ -18,8 +18,8 @@ inline constexpr int kFormatVersion = 1;
 // Where a definition came from in the scene file, for later error messages.
 struct SourceLocation {
     std::string file;
-    int line = 0;    // 1-based, 0 = unknown
-    int column = 0;  // 1-based
+    int line = 0;          // 1-based, 0 = unknown
+    int column = 0;        // 1-based
     std::string key_path;  // e.g. "walls[0].motion.rotation.speed"
 };
 
@@ -67,33 +67,34 @@ struct BondDefScene {
 struct InteractionDefScene {
     std::string material_a, material_b;
     LawKind law = LawKind::HertzMindlin;
-    double restitution = 0.5;       // (0, 1]
-    double friction = 0.5;          // >= 0
-    double rolling_friction = 0.0;  // >= 0
-    RollingKind rolling_model = RollingKind::Cdt;  // used when rolling_friction > 0
-    std::optional<double> rolling_damping;         // epsd only: eta_r >= 0 (default 0.3)
+    double restitution = 0.5;                       // (0, 1]
+    double friction = 0.5;                          // >= 0
+    double rolling_friction = 0.0;                  // >= 0
+    RollingKind rolling_model = RollingKind::Cdt;   // used when rolling_friction > 0
+    std::optional<double> rolling_damping;          // epsd only: eta_r >= 0 (default 0.3)
     std::optional<double> characteristic_velocity;  // m/s > 0; linear spring only
     // hysteretic_spring (force-laws.md 6.9)
-    std::optional<double> yield_strength;           // Pa > 0; empty = default rule (UNCONFIRMED)
-    std::optional<double> damping_factor;           // b_n in [0, 1]
+    std::optional<double> yield_strength;  // Pa > 0; empty = default rule (UNCONFIRMED)
+    std::optional<double> damping_factor;  // b_n in [0, 1]
     std::optional<double> tangential_stiffness_factor;  // gamma_t > 0
     // rocky_linear_hysteresis (6.12)
-    std::optional<double> unloading_floor;          // lambda in [0, 1)
-    std::optional<bool> reload_with_loading_stiffness;  // reload_stiffness: loading (K_nl) | unloading (K_nu)
-    std::optional<double> tangential_stiffness_ratio;   // r_K > 0
+    std::optional<double> unloading_floor;  // lambda in [0, 1)
+    std::optional<bool>
+        reload_with_loading_stiffness;  // reload_stiffness: loading (K_nl) | unloading (K_nu)
+    std::optional<double> tangential_stiffness_ratio;  // r_K > 0
     // Linear cohesion (6.8), hertz_mindlin only.
-    double cohesion_energy_density = 0.0;           // J/m^3 >= 0
+    double cohesion_energy_density = 0.0;  // J/m^3 >= 0
     // Rocky elastic-frictional tangential law (6.14), rocky_linear_hysteresis only.
-    bool rocky_tangential = false;                  // tangential_model: rocky
-    std::optional<double> dynamic_friction;         // mu_d in [0, friction]; default = friction
+    bool rocky_tangential = false;           // tangential_model: rocky
+    std::optional<double> dynamic_friction;  // mu_d in [0, friction]; default = friction
     // Rocky adhesion (6.13), rocky_linear_hysteresis only.
     AdhesionKind adhesion = AdhesionKind::None;
-    double adhesion_distance = 0.0;                 // delta_adh, m > 0
-    double adhesion_force_fraction = 0.0;           // f_a >= 0 (constant)
-    double adhesion_stiffness_ratio = 0.0;          // k_a in [0, 1] (linear)
+    double adhesion_distance = 0.0;         // delta_adh, m > 0
+    double adhesion_force_fraction = 0.0;   // f_a >= 0 (constant)
+    double adhesion_stiffness_ratio = 0.0;  // k_a in [0, 1] (linear)
     // JKR (6.7).
-    double surface_energy = 0.0;                    // gamma, J/m^2 >= 0
-    std::optional<BondDefScene> bond;               // bonded particles (6.5), any law
+    double surface_energy = 0.0;       // gamma, J/m^2 >= 0
+    std::optional<BondDefScene> bond;  // bonded particles (6.5), any law
     SourceLocation where;
 };
 
@@ -137,8 +138,8 @@ struct MotionDef {
     std::optional<double> reverse_at_force;
     // True when only the constant velocity and rotation are used.
     bool constant() const {
-        return speed_table_times.empty() && !oscillation && !angular_oscillation && path_times.empty() &&
-               start == 0.0 && stop == 1e300 && !reverse_at_force;
+        return speed_table_times.empty() && !oscillation && !angular_oscillation &&
+               path_times.empty() && start == 0.0 && stop == 1e300 && !reverse_at_force;
     }
 };
 
@@ -149,24 +150,25 @@ enum class JointKindDef { None, Hinge, Slider, Fixed };
 
 struct JointDef {
     JointKindDef kind = JointKindDef::None;
-    Vec3 axis{0, 0, 1};       // hinge / slider axis, world (unit after validation)
-    Vec3 point{};             // hinge: a point on the axis, world, m
+    Vec3 axis{0, 0, 1};                  // hinge / slider axis, world (unit after validation)
+    Vec3 point{};                        // hinge: a point on the axis, world, m
     std::optional<double> lower, upper;  // limits: rad (hinge) or m (slider)
     // Linear spring-damper along the slider axis (slider only): F = -k (s - rest) - c s_dot.
-    double stiffness = 0.0;   // N/m
-    double damping = 0.0;     // N s/m
-    double rest = 0.0;        // m, slider position where the spring is relaxed
+    double stiffness = 0.0;  // N/m
+    double damping = 0.0;    // N s/m
+    double rest = 0.0;       // m, slider position where the spring is relaxed
 };
 
 struct BodyDef {
     BodyKindDef kind = BodyKindDef::Dynamic;
-    std::optional<double> mass;      // kg; or from density x mesh volume
-    std::optional<double> density;   // kg/m^3 (mesh walls with a closed mesh)
+    std::optional<double> mass;          // kg; or from density x mesh volume
+    std::optional<double> density;       // kg/m^3 (mesh walls with a closed mesh)
     std::optional<Vec3> center_of_mass;  // m, world at t = 0; default: the mesh's centroid
-    std::optional<Vec3> inertia;     // kg m^2, principal moments about the centre of mass in world axes at t = 0; default: from the mesh
+    std::optional<Vec3> inertia;  // kg m^2, principal moments about the centre of mass in world
+                                  // axes at t = 0; default: from the mesh
     bool gravity = true;
-    Vec3 force{};   // N, constant external load through the centre of mass
-    Vec3 torque{};  // N m
+    Vec3 force{};                         // N, constant external load through the centre of mass
+    Vec3 torque{};                        // N m
     Vec3 velocity{}, angular_velocity{};  // initial, m/s and rad/s
     JointDef joint;
     int rigid_every = 1;  // Bullet steps once every this many DEM steps
@@ -177,10 +179,10 @@ enum class WallKind { Plane, Box, Cylinder, Mesh };
 
 // Placement of a mesh file: x = rotation(scale x_file) + translate.
 struct MeshPlacementDef {
-    double scale = 1.0;            // file unit -> m (0.001 for a file in mm)
-    Vec3 rotate_axis{0, 0, 1};     // unit after validation
-    double rotate_angle = 0.0;     // rad
-    Vec3 translate{};              // m
+    double scale = 1.0;         // file unit -> m (0.001 for a file in mm)
+    Vec3 rotate_axis{0, 0, 1};  // unit after validation
+    double rotate_angle = 0.0;  // rad
+    Vec3 translate{};           // m
 };
 
 // walls[].wear (mesh walls): per-triangle wear, force-laws.md 6.3 and 6.4
@@ -233,8 +235,8 @@ enum class RegionKind { Box, Cylinder };
 
 struct RegionDef {
     RegionKind kind = RegionKind::Box;
-    Vec3 min{}, max{};       // box
-    Vec3 center{};           // cylinder
+    Vec3 min{}, max{};  // box
+    Vec3 center{};      // cylinder
     Vec3 axis{0, 0, 1};
     double radius = 0.0;
     double length = 0.0;
@@ -245,13 +247,13 @@ enum class DistributionKind { Constant, Uniform, Normal, Lognormal, Discrete };
 // Radius distribution (by number, except Discrete, which is by mass fraction).
 struct SizeDistributionDef {
     DistributionKind kind = DistributionKind::Constant;
-    double value = 0.0;   // constant radius, m
-    double min = 0.0;     // uniform bounds / truncation bounds for normal, lognormal, m
+    double value = 0.0;  // constant radius, m
+    double min = 0.0;    // uniform bounds / truncation bounds for normal, lognormal, m
     double max = 0.0;
-    double mean = 0.0;    // normal: mean radius, m
-    double std_dev = 0.0; // normal: standard deviation, m
-    double median = 0.0;  // lognormal: median radius exp(mu), m
-    double sigma = 0.0;   // lognormal: standard deviation of ln(r), -
+    double mean = 0.0;                   // normal: mean radius, m
+    double std_dev = 0.0;                // normal: standard deviation, m
+    double median = 0.0;                 // lognormal: median radius exp(mu), m
+    double sigma = 0.0;                  // lognormal: standard deviation of ln(r), -
     std::vector<double> values;          // discrete radii, m
     std::vector<double> mass_fractions;  // discrete, sum to 1
 };
@@ -269,9 +271,9 @@ struct ParticleSourceDef {
     std::optional<std::uint64_t> count;
     std::optional<double> solid_fraction;
     // stream
-    double mass_rate = 0.0;   // kg/s
-    double start = 0.0;       // s
-    double stop = 1e300;      // s
+    double mass_rate = 0.0;  // kg/s
+    double start = 0.0;      // s
+    double stop = 1e300;     // s
     // file (CSV: x,y,z,radius[,material][,vx,vy,vz][,temperature]), path resolved against the
     // scene's folder
     std::string file;
@@ -290,15 +292,15 @@ struct PlotDef {
     // `x` given as a list: y[k] is drawn against x_each[k] (same length as y),
     // e.g. two presses' forces each against its own position.
     std::vector<std::string> x_each;
-    std::string x_label;         // default: x, or the x_each columns
-    std::string y_label;         // default: the y columns
+    std::string x_label;  // default: x, or the x_each columns
+    std::string y_label;  // default: the y columns
     SourceLocation where;
 };
 
 struct OutputDef {
     double every = 0.0;      // s between ParaView frames; 0 = first and last only
     double log_every = 0.0;  // s between time-series rows; 0 = automatic (1/200 of the run)
-    bool plot = true;        // write a PNG of the headline quantity with gnuplot (and the plots below)
+    bool plot = true;  // write a PNG of the headline quantity with gnuplot (and the plots below)
     bool energy_audit =
         false;  // energy terms in series.csv and summary.json (engine/energy_audit.hpp)
     std::vector<PlotDef> plots;
@@ -307,18 +309,18 @@ struct OutputDef {
 struct Scene {
     int format_version = kFormatVersion;
     std::string name;
-    std::string path;        // the scene file
-    std::string directory;   // its folder, for relative paths
+    std::string path;       // the scene file
+    std::string directory;  // its folder, for relative paths
     std::uint64_t seed = 1;
     Vec3 gravity{0, 0, -9.81};
     Vec3 domain_min{}, domain_max{};  // particles leaving the domain are removed
     // time
-    double duration = 0.0;          // s > 0
-    std::optional<double> dt;       // s; empty = "auto"
-    SourceLocation dt_where;        // where time.dt was given (for the too-large-step error)
+    double duration = 0.0;     // s > 0
+    std::optional<double> dt;  // s; empty = "auto"
+    SourceLocation dt_where;   // where time.dt was given (for the too-large-step error)
     std::optional<double> characteristic_velocity;  // m/s; empty = estimated
     // neighbour search
-    std::optional<double> skin;     // m; empty = 0.5 x smallest radius
+    std::optional<double> skin;  // m; empty = 0.5 x smallest radius
     int sort_every = 20;
     std::vector<MaterialDef> materials;
     std::vector<InteractionDefScene> interactions;

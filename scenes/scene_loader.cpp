@@ -757,12 +757,29 @@ void Loader::read_interactions(const Val& v, Scene& s) {
     for (const Val& item : *items) {
         MapReader m(*this, item, "an interaction (a map with materials: [a, b], law, ...)");
         if (!m.ok()) continue;
-        m.check_keys({"materials", "law", "restitution", "friction", "rolling_friction", "rolling_model",
-                      "rolling_damping", "characteristic_velocity", "yield_strength", "damping_factor",
-                      "tangential_stiffness_factor", "unloading_floor", "reload_stiffness",
-                      "tangential_stiffness_ratio", "cohesion_energy_density", "tangential_model",
-                      "dynamic_friction", "adhesion", "adhesion_distance", "adhesion_force_fraction",
-                      "adhesion_stiffness_ratio", "surface_energy", "bond"});
+        m.check_keys({"materials",
+                      "law",
+                      "restitution",
+                      "friction",
+                      "rolling_friction",
+                      "rolling_model",
+                      "rolling_damping",
+                      "characteristic_velocity",
+                      "yield_strength",
+                      "damping_factor",
+                      "tangential_stiffness_factor",
+                      "unloading_floor",
+                      "reload_stiffness",
+                      "tangential_stiffness_ratio",
+                      "cohesion_energy_density",
+                      "tangential_model",
+                      "dynamic_friction",
+                      "adhesion",
+                      "adhesion_distance",
+                      "adhesion_force_fraction",
+                      "adhesion_stiffness_ratio",
+                      "surface_energy",
+                      "bond"});
         InteractionDefScene d;
         d.where = location(item.key_mark, item.path);
         if (auto mv = m.require("materials", "the two material names, e.g. [glass, steel]")) {
@@ -794,8 +811,8 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         }
         std::optional<std::string> law;
         if (auto n = m.get("law")) {
-            law = choice(*n, {"hertz_mindlin", "linear_spring", "hysteretic_spring", "rocky_linear_hysteresis",
-                              "jkr"});
+            law = choice(*n, {"hertz_mindlin", "linear_spring", "hysteretic_spring",
+                              "rocky_linear_hysteresis", "jkr"});
             if (law)
                 d.law = *law == "linear_spring"             ? LawKind::LinearSpring
                         : *law == "hysteretic_spring"       ? LawKind::HystereticSpring
@@ -807,7 +824,8 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         // diagnostic, so only a known other law (or the default) is a conflict.
         const bool law_given = m.has("law");
         const std::string law_text = law ? *law : std::string("hertz_mindlin, the default");
-        auto only_for = [&](const Val& n, const std::string& key, std::initializer_list<const char*> laws) {
+        auto only_for = [&](const Val& n, const std::string& key,
+                            std::initializer_list<const char*> laws) {
             if (law_given && !law) return;
             const std::string current = law ? *law : std::string("hertz_mindlin");
             std::string names;
@@ -815,7 +833,8 @@ void Loader::read_interactions(const Val& v, Scene& s) {
                 if (current == l) return;
                 names += names.empty() ? std::string(l) : std::string(" or ") + l;
             }
-            error_key(n, key + " only applies to law " + names + " (this interaction uses " + law_text + ")");
+            error_key(n, key + " only applies to law " + names + " (this interaction uses " +
+                             law_text + ")");
         };
         if (auto n = m.get("restitution"))
             if (auto x = interval(*n, 0.0, false, 1.0, true)) d.restitution = *x;
@@ -827,12 +846,14 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         if (auto n = m.get("rolling_model")) {
             rolling = choice(*n, {"cdt", "rvd", "epsd"});
             if (rolling) {
-                d.rolling_model = *rolling == "rvd" ? RollingKind::Rvd
+                d.rolling_model = *rolling == "rvd"    ? RollingKind::Rvd
                                   : *rolling == "epsd" ? RollingKind::Epsd
                                                        : RollingKind::Cdt;
             }
             if (!m.has("rolling_friction"))
-                error_key(*n, "rolling_model needs rolling_friction > 0 (without it no rolling model is used)");
+                error_key(*n,
+                          "rolling_model needs rolling_friction > 0 (without it no rolling model "
+                          "is used)");
         }
         if (auto n = m.get("rolling_damping")) {
             if (auto x = non_negative(*n, "")) d.rolling_damping = *x;
@@ -860,7 +881,8 @@ void Loader::read_interactions(const Val& v, Scene& s) {
             only_for(*n, "unloading_floor", {"rocky_linear_hysteresis"});
         }
         if (auto n = m.get("reload_stiffness")) {
-            if (auto c = choice(*n, {"unloading", "loading"})) d.reload_with_loading_stiffness = *c == "loading";
+            if (auto c = choice(*n, {"unloading", "loading"}))
+                d.reload_with_loading_stiffness = *c == "loading";
             only_for(*n, "reload_stiffness", {"rocky_linear_hysteresis"});
         }
         if (auto n = m.get("tangential_stiffness_ratio")) {
@@ -874,16 +896,19 @@ void Loader::read_interactions(const Val& v, Scene& s) {
         // Rocky elastic-frictional tangential law (force-laws.md 6.14).
         if (auto n = m.get("tangential_model")) {
             if (auto c = choice(*n, {"mindlin", "rocky"})) d.rocky_tangential = *c == "rocky";
-            if (d.rocky_tangential) only_for(*n, "tangential_model rocky", {"rocky_linear_hysteresis"});
+            if (d.rocky_tangential)
+                only_for(*n, "tangential_model rocky", {"rocky_linear_hysteresis"});
         }
         if (auto n = m.get("dynamic_friction")) {
             if (auto x = non_negative(*n, "")) {
                 d.dynamic_friction = *x;
                 if (*x > d.friction)
-                    error_key(*n, "dynamic_friction " + n->node.Scalar() + " must not exceed friction (mu_s = " +
-                                      num_text(d.friction) + ")");
+                    error_key(*n, "dynamic_friction " + n->node.Scalar() +
+                                      " must not exceed friction (mu_s = " + num_text(d.friction) +
+                                      ")");
             }
-            if (!d.rocky_tangential) error_key(*n, "dynamic_friction only applies to tangential_model rocky");
+            if (!d.rocky_tangential)
+                error_key(*n, "dynamic_friction only applies to tangential_model rocky");
         }
         // Rocky adhesion (6.13).
         if (auto n = m.get("adhesion")) {
@@ -894,16 +919,21 @@ void Loader::read_interactions(const Val& v, Scene& s) {
             if (d.adhesion != AdhesionKind::None) {
                 only_for(*n, "adhesion", {"rocky_linear_hysteresis"});
                 if (!m.has("adhesion_distance"))
-                    error_key(*n, "adhesion needs adhesion_distance (m, > 0: the gap below which it acts)");
+                    error_key(
+                        *n,
+                        "adhesion needs adhesion_distance (m, > 0: the gap below which it acts)");
                 if (d.adhesion == AdhesionKind::Constant && !m.has("adhesion_force_fraction"))
-                    error_key(*n, "adhesion constant needs adhesion_force_fraction (f_a, 1 = the particle's weight)");
+                    error_key(*n,
+                              "adhesion constant needs adhesion_force_fraction (f_a, 1 = the "
+                              "particle's weight)");
                 if (d.adhesion == AdhesionKind::Linear && !m.has("adhesion_stiffness_ratio"))
                     error_key(*n, "adhesion linear needs adhesion_stiffness_ratio (k_a in [0, 1])");
             }
         }
         auto adhesion_key = [&](const Val& n, const std::string& key, AdhesionKind kind) {
             // kind None: any adhesion model.
-            if (kind == AdhesionKind::None ? d.adhesion != AdhesionKind::None : d.adhesion == kind) return;
+            if (kind == AdhesionKind::None ? d.adhesion != AdhesionKind::None : d.adhesion == kind)
+                return;
             error_key(n, key + " only applies to adhesion " +
                              (kind == AdhesionKind::Constant ? "constant"
                               : kind == AdhesionKind::Linear ? "linear"
@@ -926,7 +956,8 @@ void Loader::read_interactions(const Val& v, Scene& s) {
             if (auto x = non_negative(*n, "J/m^2")) d.surface_energy = *x;
             only_for(*n, "surface_energy", {"jkr"});
         } else if (law && *law == "jkr") {
-            error_key(*m.get("law"), "law jkr needs surface_energy (J/m^2, >= 0; 0 is Hertz-Mindlin)");
+            error_key(*m.get("law"),
+                      "law jkr needs surface_energy (J/m^2, >= 0; 0 is Hertz-Mindlin)");
         }
         if (auto n = m.get("bond")) read_bond(*n, s, d);
         s.interactions.push_back(std::move(d));
@@ -1035,8 +1066,8 @@ void Loader::read_motion(const Val& v, MotionDef& md) {
                 "a map with velocity, rotation, oscillation, angular_oscillation, path, start, "
                 "stop");
     if (!m.ok()) return;
-    m.check_keys({"velocity", "rotation", "oscillation", "angular_oscillation", "path", "start", "stop",
-                  "reverse_at_force"});
+    m.check_keys({"velocity", "rotation", "oscillation", "angular_oscillation", "path", "start",
+                  "stop", "reverse_at_force"});
     if (auto n = m.get("velocity"))
         if (auto x = vec3(*n)) md.velocity = *x;
     if (auto n = m.get("rotation")) read_rotation(*n, md);
@@ -1066,12 +1097,15 @@ void Loader::read_motion(const Val& v, MotionDef& md) {
     }
     if (auto n = m.get("reverse_at_force")) {
         if (auto x = positive(*n, "N")) md.reverse_at_force = *x;
-        const bool only_velocity = !m.has("rotation") && !m.has("oscillation") && !m.has("angular_oscillation") &&
-                                   !m.has("path") && !m.has("stop");
+        const bool only_velocity = !m.has("rotation") && !m.has("oscillation") &&
+                                   !m.has("angular_oscillation") && !m.has("path") &&
+                                   !m.has("stop");
         if (!only_velocity || !(norm2(md.velocity) > 0.0))
             error_at(*n,
-                     "reverse_at_force needs a motion that is a constant, non-zero velocity only, with an "
-                     "optional start (a press driven at constant speed until the particles push back with "
+                     "reverse_at_force needs a motion that is a constant, non-zero velocity only, "
+                     "with an "
+                     "optional start (a press driven at constant speed until the particles push "
+                     "back with "
                      "this force)");
     }
 }
@@ -1696,10 +1730,13 @@ void Loader::read_output(const Val& v, OutputDef& o) {
                 d.where = location(item.key_mark, item.path);
                 if (auto f = p.require("file", "a PNG file name, e.g. torque.png"))
                     if (auto x = name(*f)) {
-                        const bool plain = x->find('/') == std::string::npos && x->find('\\') == std::string::npos;
+                        const bool plain =
+                            x->find('/') == std::string::npos && x->find('\\') == std::string::npos;
                         if (!plain || x->size() < 5 || x->substr(x->size() - 4) != ".png")
-                            error_at(*f, "expected a file name ending in .png (written in the output folder), got '" +
-                                             *x + "'");
+                            error_at(*f,
+                                     "expected a file name ending in .png (written in the output "
+                                     "folder), got '" +
+                                         *x + "'");
                         else
                             d.file = *x;
                     }
@@ -1707,14 +1744,16 @@ void Loader::read_output(const Val& v, OutputDef& o) {
                 if (auto f = p.get("x")) {
                     if (f->node.IsScalar()) {
                         if (auto x = name(*f)) d.x = *x;
-                    } else if (auto cols = list(*f, "a column name, or one column name per y column")) {
+                    } else if (auto cols =
+                                   list(*f, "a column name, or one column name per y column")) {
                         for (const Val& c : *cols)
                             if (auto x = name(c)) d.x_each.push_back(*x);
                         if (!d.x_each.empty()) d.x = d.x_each.front();
                         x_list = *f;
                     }
                 }
-                if (auto f = p.require("y", "a column name or a list of them (series.csv or walls.csv)")) {
+                if (auto f = p.require(
+                        "y", "a column name or a list of them (series.csv or walls.csv)")) {
                     if (f->node.IsScalar()) {
                         if (auto x = name(*f)) d.y.push_back(*x);
                     } else if (auto cols = list(*f, "column names")) {
@@ -1724,8 +1763,9 @@ void Loader::read_output(const Val& v, OutputDef& o) {
                     }
                 }
                 if (x_list && d.x_each.size() != d.y.size())
-                    error_at(*x_list, "a list of x columns needs one per y column: " + std::to_string(d.x_each.size()) +
-                                          " x and " + std::to_string(d.y.size()) + " y columns");
+                    error_at(*x_list, "a list of x columns needs one per y column: " +
+                                          std::to_string(d.x_each.size()) + " x and " +
+                                          std::to_string(d.y.size()) + " y columns");
                 if (auto f = p.get("x_label"))
                     if (auto x = text(*f, "an axis label")) d.x_label = *x;
                 if (auto f = p.get("title"))

@@ -14,3 +14,7 @@ gtest_discover_tests(grist_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENV
 # includes Bullet; lower layers never include upper ones.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+
+# Formatting: every C++ source as clang-format makes it under .clang-format
+# (scripts/check-format; --fix rewrites them).
+add_test(NAME format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format)

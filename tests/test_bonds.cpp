@@ -485,9 +485,10 @@ TEST(BondKeys, BondPeriodSetsTheTimeStep) {
 // a material no particle has (a wall's) would never act, so building the
 // scene refuses it, located at the interaction entry.
 TEST(BondKeys, BondWithAWallMaterialIsRefused) {
-    std::string text = replaced(kBondScene, "interactions:\n  - materials: [rock, rock]\n",
-                                "  - {name: steel, density: 7800, youngs_modulus: 2.0e11, poisson_ratio: 0.3}\n"
-                                "interactions:\n  - materials: [rock, steel]\n");
+    std::string text =
+        replaced(kBondScene, "interactions:\n  - materials: [rock, rock]\n",
+                 "  - {name: steel, density: 7800, youngs_modulus: 2.0e11, poisson_ratio: 0.3}\n"
+                 "interactions:\n  - materials: [rock, steel]\n");
     text = replaced(text, "particles:\n", "  - materials: [rock, rock]\nparticles:\n");
     const scene::Scene s = scene::parse_scene(text, "bonds.yaml");
     coupling::Simulation sim;
@@ -497,7 +498,8 @@ TEST(BondKeys, BondWithAWallMaterialIsRefused) {
     } catch (const scene::BuildError& e) {
         EXPECT_EQ(e.where.key_path, "interactions[0]");
         EXPECT_GT(e.where.line, 0);
-        EXPECT_NE(std::string(e.what()).find("no particle has material 'steel'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("no particle has material 'steel'"), std::string::npos)
+            << e.what();
     }
 }
 

@@ -52,7 +52,8 @@ TEST(BuildScene, AutoTimeStepFollowsTheRule) {
     const BuiltScene built = build_simulation(scene, sim);
     EXPECT_EQ(sim.dem.particles.size(), 50u);
     EXPECT_TRUE(built.dt_auto);
-    const double expected = std::min(0.2 * built.estimate.rayleigh, built.estimate.contact_time / 40.0);
+    const double expected =
+        std::min(0.2 * built.estimate.rayleigh, built.estimate.contact_time / 40.0);
     EXPECT_DOUBLE_EQ(sim.dem.dt, expected);
     EXPECT_DOUBLE_EQ(sim.dem.neighbor.skin, 0.5e-3);  // default: half the smallest radius
 }
@@ -61,12 +62,16 @@ TEST(BuildScene, AutoTimeStepFollowsTheRule) {
 // (force-laws.md 6.7, 6.13, 6.14), and the scenes run.
 TEST(BuildScene, RockyTangentialAdhesionAndJkrKeysReachTheEngine) {
     std::string rocky = scene_with_top("0.04");
-    rocky.replace(rocky.find("{materials: [glass, glass], restitution: 0.5, friction: 0.5}"),
-                  std::string("{materials: [glass, glass], restitution: 0.5, friction: 0.5}").size(),
-                  "{materials: [glass, glass], law: rocky_linear_hysteresis, restitution: 0.5, friction: 0.6, "
-                  "tangential_model: rocky, dynamic_friction: 0.4, adhesion: constant, adhesion_distance: 2.0e-6, "
-                  "adhesion_force_fraction: 0.5}");
-    rocky.replace(rocky.find("time: {duration: 0.01}"), 22, "gravity: [0, 0, -9.81]\ntime: {duration: 0.01}");
+    rocky.replace(
+        rocky.find("{materials: [glass, glass], restitution: 0.5, friction: 0.5}"),
+        std::string("{materials: [glass, glass], restitution: 0.5, friction: 0.5}").size(),
+        "{materials: [glass, glass], law: rocky_linear_hysteresis, restitution: 0.5, friction: "
+        "0.6, "
+        "tangential_model: rocky, dynamic_friction: 0.4, adhesion: constant, adhesion_distance: "
+        "2.0e-6, "
+        "adhesion_force_fraction: 0.5}");
+    rocky.replace(rocky.find("time: {duration: 0.01}"), 22,
+                  "gravity: [0, 0, -9.81]\ntime: {duration: 0.01}");
     {
         const Scene scene = parse_scene(rocky, "/tmp/rocky.yaml");
         coupling::Simulation sim;
@@ -82,8 +87,9 @@ TEST(BuildScene, RockyTangentialAdhesionAndJkrKeysReachTheEngine) {
         for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.dem.step());
     }
     std::string jkr = scene_with_top("0.04");
-    jkr.replace(jkr.find("restitution: 0.5, friction: 0.5}"), 32,
-                "law: jkr, surface_energy: 0.05, rolling_friction: 0.02, restitution: 0.5, friction: 0.5}");
+    jkr.replace(
+        jkr.find("restitution: 0.5, friction: 0.5}"), 32,
+        "law: jkr, surface_energy: 0.05, rolling_friction: 0.02, restitution: 0.5, friction: 0.5}");
     {
         const Scene scene = parse_scene(jkr, "/tmp/jkr.yaml");
         coupling::Simulation sim;

@@ -13,7 +13,8 @@ namespace {
 
 TEST(Catalogue, EveryShippedSceneValidates) {
     int count = 0;
-    for (const auto& entry : std::filesystem::directory_iterator(std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue")) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue")) {
         if (entry.path().extension() != ".yaml") continue;
         ++count;
         try {
@@ -30,7 +31,8 @@ TEST(Catalogue, EveryShippedSceneValidates) {
 // ... and must build (meshes read, bodies made, particles placed) and take
 // its first steps with finite state and every body where it should be.
 TEST(Catalogue, EveryShippedSceneBuildsAndSteps) {
-    for (const auto& entry : std::filesystem::directory_iterator(std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue")) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue")) {
         if (entry.path().extension() != ".yaml") continue;
         SCOPED_TRACE(entry.path().string());
         const Scene scene = load_scene(entry.path().string());
@@ -42,7 +44,8 @@ TEST(Catalogue, EveryShippedSceneBuildsAndSteps) {
             continue;
         }
         for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.step()) << "step " << k;
-        for (const Wall& w : sim.dem.walls) EXPECT_TRUE(all_finite(w.origin) && all_finite(w.force)) << w.name;
+        for (const Wall& w : sim.dem.walls)
+            EXPECT_TRUE(all_finite(w.origin) && all_finite(w.force)) << w.name;
     }
 }
 

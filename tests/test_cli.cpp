@@ -89,7 +89,7 @@ bool json_has(const std::string& json, const std::string& key) {
 }
 
 class Child {
-public:
+  public:
     // Starts GRIST_BINARY with `args`, stdout and stderr into files in `dir`.
     Child(const std::vector<std::string>& args, const fs::path& dir)
         : out_file_(dir / "child.stdout"), err_file_(dir / "child.stderr") {
@@ -113,9 +113,12 @@ public:
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
         posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-        posix_spawn_file_actions_addopen(&actions, 1, out_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        posix_spawn_file_actions_addopen(&actions, 2, err_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        const int rc = posix_spawn(&pid_, argv_s[0].c_str(), &actions, nullptr, argv.data(), env.data());
+        posix_spawn_file_actions_addopen(&actions, 1, out_file_.c_str(),
+                                         O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawn_file_actions_addopen(&actions, 2, err_file_.c_str(),
+                                         O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const int rc =
+            posix_spawn(&pid_, argv_s[0].c_str(), &actions, nullptr, argv.data(), env.data());
         posix_spawn_file_actions_destroy(&actions);
         if (rc != 0) pid_ = -1;
     }
@@ -157,7 +160,7 @@ public:
         return r;
     }
 
-private:
+  private:
     pid_t pid_ = -1;
     bool reaped_ = false;
     fs::path out_file_, err_file_;
@@ -165,19 +168,25 @@ private:
 
 // Materials, interactions and a closed box; `extra` is appended (particles,
 // output) and `time` is the time map.
-std::string box_scene(const std::string& time, const std::string& particles, const std::string& extra = "") {
+std::string box_scene(const std::string& time, const std::string& particles,
+                      const std::string& extra = "") {
     return "grist: 1\n"
            "name: cli test\n"
            "seed: 3\n"
            "domain: {min: [-0.02, -0.02, -0.01], max: [0.02, 0.02, 0.05]}\n"
-           "time: " + time + "\n"
+           "time: " +
+           time +
+           "\n"
            "materials:\n"
            "  - {name: glass, density: 2500, youngs_modulus: 1.0e7, poisson_ratio: 0.25}\n"
            "interactions:\n"
-           "  - {materials: [glass, glass], restitution: 0.5, friction: 0.4, rolling_friction: 0.01}\n"
+           "  - {materials: [glass, glass], restitution: 0.5, friction: 0.4, rolling_friction: "
+           "0.01}\n"
            "walls:\n"
-           "  - {name: bin, type: box, material: glass, min: [-0.01, -0.01, 0], max: [0.01, 0.01, 0.02]}\n"
-           "particles:\n" + particles + extra;
+           "  - {name: bin, type: box, material: glass, min: [-0.01, -0.01, 0], max: [0.01, 0.01, "
+           "0.02]}\n"
+           "particles:\n" +
+           particles + extra;
 }
 
 // 200 spheres of 1 mm thrown down into the box: they hit the floor, the walls
@@ -191,7 +200,8 @@ const std::string kFill200 =
     "      region: {type: box, min: [-0.009, -0.009, 0.001], max: [0.009, 0.009, 0.019]}\n"
     "      count: 200\n";
 
-std::string drop_scene(double duration, const std::string& output = "output: {every: 0.005, plot: true}\n") {
+std::string drop_scene(double duration,
+                       const std::string& output = "output: {every: 0.005, plot: true}\n") {
     char time[64];
     std::snprintf(time, sizeof time, "{duration: %g}", duration);
     return box_scene(time, kFill200, output);
@@ -200,7 +210,8 @@ std::string drop_scene(double duration, const std::string& output = "output: {ev
 std::vector<fs::path> tmp_files_under(const fs::path& dir) {
     std::vector<fs::path> found;
     for (const auto& e : fs::recursive_directory_iterator(dir))
-        if (e.path().filename().string().find(".tmp") != std::string::npos) found.push_back(e.path());
+        if (e.path().filename().string().find(".tmp") != std::string::npos)
+            found.push_back(e.path());
     return found;
 }
 
@@ -210,23 +221,27 @@ std::size_t check_pvd(const fs::path& dir) {
     const std::string pvd = read_text(dir / "particles.pvd");
     EXPECT_EQ(pvd.rfind("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\"", 0), 0u) << pvd;
     EXPECT_TRUE(pvd.ends_with("  </Collection>\n</VTKFile>\n")) << pvd;
-    const std::regex entry("<DataSet timestep=\"([^\"]+)\" group=\"\" part=\"0\" file=\"([^\"]+)\"/>");
+    const std::regex entry(
+        "<DataSet timestep=\"([^\"]+)\" group=\"\" part=\"0\" file=\"([^\"]+)\"/>");
     std::size_t frames = 0;
     double last_time = -1.0;
-    for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry);
+         it != std::sregex_iterator(); ++it) {
         ++frames;
         const double t = std::strtod((*it)[1].str().c_str(), nullptr);
         EXPECT_GT(t, last_time) << "frame times must increase";
         last_time = t;
         const fs::path frame = dir / (*it)[2].str();
         EXPECT_EQ(frame.extension(), ".vtp");
-        EXPECT_TRUE(fs::is_regular_file(frame)) << frame << " is listed in particles.pvd but missing";
+        EXPECT_TRUE(fs::is_regular_file(frame))
+            << frame << " is listed in particles.pvd but missing";
         const std::string vtp = read_text(frame);
         EXPECT_EQ(vtp.rfind("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\"", 0), 0u) << frame;
         EXPECT_TRUE(vtp.ends_with("</AppendedData>\n</VTKFile>\n")) << frame << " is truncated";
         for (const char* array : {"\"id\"", "\"radius\"", "\"material\"", "\"velocity\"",
                                   "\"angular_velocity\"", "\"force\""})
-            EXPECT_NE(vtp.find(std::string("Name=") + array), std::string::npos) << frame << " lacks " << array;
+            EXPECT_NE(vtp.find(std::string("Name=") + array), std::string::npos)
+                << frame << " lacks " << array;
     }
     EXPECT_GE(frames, 1u);
     // No frame files beyond those listed.
@@ -238,7 +253,7 @@ std::size_t check_pvd(const fs::path& dir) {
 }
 
 class Cli : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
         dir_ = fs::temp_directory_path() /
@@ -275,7 +290,9 @@ TEST_F(Cli, VersionNamesTheLibraries) {
     EXPECT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(r.out.rfind("grist ", 0), 0u) << r.out;
     for (const char* lib : {"FCL", "assimp", "Bullet"})
-        EXPECT_NE(r.out.find(lib), std::string::npos) << "--version does not mention " << lib << ":\n" << r.out;
+        EXPECT_NE(r.out.find(lib), std::string::npos)
+            << "--version does not mention " << lib << ":\n"
+            << r.out;
 }
 
 TEST_F(Cli, VersionMatchesTheVersionInSummaries) {
@@ -283,7 +300,8 @@ TEST_F(Cli, VersionMatchesTheVersionInSummaries) {
     ASSERT_EQ(v.code, 0);
     const std::string first_line = lines_of(v.out).at(0);
     const fs::path scene = write("short.yaml", drop_scene(0.0005));
-    const Result r = grist({"run", scene.string(), "--out", (dir_ / "out").string(), "--quiet", "--threads", "1"});
+    const Result r = grist(
+        {"run", scene.string(), "--out", (dir_ / "out").string(), "--quiet", "--threads", "1"});
     ASSERT_EQ(r.code, 0) << r.err;
     const auto version = json_string(read_text(dir_ / "out" / "summary.json"), "grist_version");
     ASSERT_TRUE(version.has_value());
@@ -336,16 +354,19 @@ TEST_F(Cli, HelpAndUsageErrors) {
 TEST_F(Cli, RunWritesEveryOutput) {
     const fs::path scene = write("drop.yaml", drop_scene(0.02));
     const fs::path out = dir_ / "out";
-    const Result r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"});
+    const Result r =
+        grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"});
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_TRUE(r.out.empty()) << "--quiet run printed: " << r.out;
 
     const std::string summary = read_text(out / "summary.json");
     EXPECT_EQ(json_string(summary, "status"), "completed") << summary;
-    for (const char* key : {"steps", "steps_planned", "particles", "wall_seconds", "particle_steps_per_second",
-                            "max_overlap_over_radius", "kinetic_energy_final", "dt", "time_simulated", "frames"})
-        EXPECT_FALSE(std::isnan(json_number(summary, key))) << "summary.json lacks a number for " << key << ":\n"
-                                                            << summary;
+    for (const char* key :
+         {"steps", "steps_planned", "particles", "wall_seconds", "particle_steps_per_second",
+          "max_overlap_over_radius", "kinetic_energy_final", "dt", "time_simulated", "frames"})
+        EXPECT_FALSE(std::isnan(json_number(summary, key)))
+            << "summary.json lacks a number for " << key << ":\n"
+            << summary;
     EXPECT_FALSE(json_has(summary, "error"));
     EXPECT_EQ(json_number(summary, "particles"), 200.0);
     EXPECT_EQ(json_number(summary, "steps"), json_number(summary, "steps_planned"));
@@ -353,7 +374,8 @@ TEST_F(Cli, RunWritesEveryOutput) {
     EXPECT_EQ(json_number(summary, "steps"), std::ceil(0.02 / dt - 1e-9));
     EXPECT_GE(json_number(summary, "time_simulated"), 0.02 - 1e-12);
     EXPECT_GT(json_number(summary, "particle_steps_per_second"), 0.0);
-    EXPECT_GT(json_number(summary, "max_overlap_over_radius"), 0.0) << "the particles should have collided";
+    EXPECT_GT(json_number(summary, "max_overlap_over_radius"), 0.0)
+        << "the particles should have collided";
     EXPECT_LT(json_number(summary, "max_overlap_over_radius"), 0.2);
     EXPECT_GT(json_number(summary, "kinetic_energy_final"), 0.0);
 
@@ -368,7 +390,8 @@ TEST_F(Cli, RunWritesEveryOutput) {
     for (std::size_t k = 1; k < series.size(); ++k) {
         std::vector<double> v;
         std::stringstream ss(series[k]);
-        for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::strtod(cell.c_str(), nullptr));
+        for (std::string cell; std::getline(ss, cell, ',');)
+            v.push_back(std::strtod(cell.c_str(), nullptr));
         ASSERT_EQ(v.size(), 5u) << series[k];
         EXPECT_EQ(v[1], 200.0);
         max_contacts = std::max(max_contacts, v[3]);
@@ -394,7 +417,8 @@ TEST_F(Cli, RunWritesEveryOutput) {
 }
 
 TEST_F(Cli, RerunReplacesPreviousOutputs) {
-    const fs::path scene = write("drop.yaml", drop_scene(0.002, "output: {every: 0.0005, plot: false}\n"));
+    const fs::path scene =
+        write("drop.yaml", drop_scene(0.002, "output: {every: 0.0005, plot: false}\n"));
     const fs::path out = dir_ / "out";
     Result r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"});
     ASSERT_EQ(r.code, 0) << r.err;
@@ -407,7 +431,8 @@ TEST_F(Cli, RerunReplacesPreviousOutputs) {
                "output.every=0"});
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(check_pvd(out), 2u) << "output.every 0: first and last frame only";
-    EXPECT_FALSE(fs::exists(out / "kinetic_energy.png")) << "a stale plot of the previous run was left";
+    EXPECT_FALSE(fs::exists(out / "kinetic_energy.png"))
+        << "a stale plot of the previous run was left";
     EXPECT_TRUE(tmp_files_under(out).empty());
 }
 
@@ -417,7 +442,9 @@ TEST_F(Cli, CheckPrintsTheTimeStepReportAndCost) {
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("particles      200"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("Rayleigh time"), std::string::npos) << r.out;
-    EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(dt +[0-9.e+-]+ s \(auto\) = [0-9.]+ x Rayleigh)"))) << r.out;
+    EXPECT_TRUE(
+        std::regex_search(r.out, std::regex(R"(dt +[0-9.e+-]+ s \(auto\) = [0-9.]+ x Rayleigh)")))
+        << r.out;
     EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(cost +[0-9.e+]+ particle-steps)"))) << r.out;
     EXPECT_NE(r.out.find("scene is valid"), std::string::npos) << r.out;
 }
@@ -435,11 +462,14 @@ TEST_F(Cli, BrokenSceneReportsEveryProblemAndRunsNothing) {
     const int key_line = line_containing(text, "bogus_key");
     const int poisson_line = line_containing(text, "poisson_ratio");
     const std::string file = scene.string();
-    EXPECT_NE(r.err.find(file + ":" + std::to_string(key_line) + ":1: bogus_key: unknown key 'bogus_key'"),
+    EXPECT_NE(r.err.find(file + ":" + std::to_string(key_line) +
+                         ":1: bogus_key: unknown key 'bogus_key'"),
               std::string::npos)
         << r.err;
-    EXPECT_NE(r.err.find(file + ":" + std::to_string(poisson_line) + ":"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("materials[0].poisson_ratio: poisson_ratio 0.7 is outside [0, 0.5)"), std::string::npos)
+    EXPECT_NE(r.err.find(file + ":" + std::to_string(poisson_line) + ":"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("materials[0].poisson_ratio: poisson_ratio 0.7 is outside [0, 0.5)"),
+              std::string::npos)
         << r.err;
     EXPECT_NE(r.err.find("2 problem(s)"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out / "summary.json"));
@@ -447,15 +477,18 @@ TEST_F(Cli, BrokenSceneReportsEveryProblemAndRunsNothing) {
 }
 
 TEST_F(Cli, ExplicitDtAboveTheLimitIsRefusedUnlessAllowed) {
-    const std::string text = box_scene("\n  duration: 0.02\n  dt: 1.0e-3", kFill200, "output: {plot: false}\n");
+    const std::string text =
+        box_scene("\n  duration: 0.02\n  dt: 1.0e-3", kFill200, "output: {plot: false}\n");
     const fs::path scene = write("bigdt.yaml", text);
     const fs::path out = dir_ / "out";
     Result r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"});
     EXPECT_EQ(r.code, 2) << r.err;
     const int dt_line = line_containing(text, "dt: 1.0e-3");
     ASSERT_GT(dt_line, 0);
-    EXPECT_NE(r.err.find(scene.string() + ":" + std::to_string(dt_line) + ":"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("time.dt: dt = 0.001 s is above the stable limit"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(scene.string() + ":" + std::to_string(dt_line) + ":"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("time.dt: dt = 0.001 s is above the stable limit"), std::string::npos)
+        << r.err;
     EXPECT_NE(r.err.find("--allow-large-dt"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
 
@@ -464,8 +497,8 @@ TEST_F(Cli, ExplicitDtAboveTheLimitIsRefusedUnlessAllowed) {
 
     // Accepted when asked for, for a few steps (the run itself may well be
     // unphysical at this step size).
-    r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1", "--allow-large-dt",
-               "--set", "time.duration=0.003"});
+    r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1",
+               "--allow-large-dt", "--set", "time.duration=0.003"});
     EXPECT_EQ(r.code, 0) << r.err;
     const std::string summary = read_text(out / "summary.json");
     EXPECT_EQ(json_string(summary, "status"), "completed") << summary;
@@ -480,7 +513,9 @@ TEST_F(Cli, WallNamesThatWouldBreakTheCsvOutputsAreRefused) {
     const fs::path scene = write("comma.yaml", text);
     const Result r = grist({"run", scene.string(), "--out", (dir_ / "out").string(), "--quiet"});
     EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_NE(r.err.find("walls[0].name: wall name 'bin,left' cannot contain commas"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("walls[0].name: wall name 'bin,left' cannot contain commas"),
+              std::string::npos)
+        << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
@@ -502,13 +537,16 @@ TEST_F(Cli, NonFiniteStateStopsTheRunWithIdStepAndTime) {
         "     motion: {velocity: [0, 0, 1.0e300]}}\n"
         "particles:\n"
         "  - {name: beads, material: glass, radius: 1.0e-3,\n"
-        "     fill: {region: {type: box, min: [-0.01, -0.01, 0.001], max: [0.01, 0.01, 0.01]}, count: 20}}\n"
+        "     fill: {region: {type: box, min: [-0.01, -0.01, 0.001], max: [0.01, 0.01, 0.01]}, "
+        "count: 20}}\n"
         "output: {every: 0.0001}\n";
     const fs::path scene = write("blowup.yaml", text);
     const fs::path out = dir_ / "out";
-    const Result r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"});
+    const Result r =
+        grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"});
     EXPECT_EQ(r.code, 1) << r.err;
-    EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(non-finite \w+ of particle id \d+ at step 1 \(t = [0-9.e+-]+ s\))")))
+    EXPECT_TRUE(std::regex_search(
+        r.err, std::regex(R"(non-finite \w+ of particle id \d+ at step 1 \(t = [0-9.e+-]+ s\))")))
         << r.err;
     const std::string summary = read_text(out / "summary.json");
     EXPECT_EQ(json_string(summary, "status"), "failed") << summary;
@@ -516,7 +554,8 @@ TEST_F(Cli, NonFiniteStateStopsTheRunWithIdStepAndTime) {
     ASSERT_TRUE(error.has_value()) << summary;
     EXPECT_NE(error->find("particle id"), std::string::npos) << *error;
     EXPECT_EQ(json_number(summary, "steps"), 1.0);
-    EXPECT_FALSE(fs::exists(out / "final_particles.csv")) << "a failed run writes no final particle file";
+    EXPECT_FALSE(fs::exists(out / "final_particles.csv"))
+        << "a failed run writes no final particle file";
     check_pvd(out);  // the frames before the failure stay readable
     EXPECT_TRUE(tmp_files_under(out).empty());
 
@@ -528,13 +567,15 @@ TEST_F(Cli, NonFiniteStateStopsTheRunWithIdStepAndTime) {
 
 TEST_F(Cli, InterruptLeavesValidOutputsMarkedInterrupted) {
     // Several seconds of computing; interrupted after about one.
-    const fs::path scene = write("long.yaml", drop_scene(3.0, "output: {every: 0.002, log_every: 0.001}\n"));
+    const fs::path scene =
+        write("long.yaml", drop_scene(3.0, "output: {every: 0.002, log_every: 0.001}\n"));
     const fs::path out = dir_ / "out";
     Child child({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"}, dir_);
     ASSERT_TRUE(child.started());
     // particles.pvd appears once the signal handlers are installed.
     const auto start = std::chrono::steady_clock::now();
-    while (!fs::exists(out / "particles.pvd") && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+    while (!fs::exists(out / "particles.pvd") &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     ASSERT_TRUE(fs::exists(out / "particles.pvd")) << "the run never started writing";
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
@@ -563,8 +604,8 @@ TEST_F(Cli, InterruptLeavesValidOutputsMarkedInterrupted) {
 TEST_F(Cli, SetOverridesAKeyAndRefusesABadPath) {
     const fs::path scene = write("drop.yaml", drop_scene(0.02, "output: {plot: false}\n"));
     const fs::path out = dir_ / "out";
-    Result r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1", "--set",
-                      "time.duration=0.001"});
+    Result r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1",
+                      "--set", "time.duration=0.001"});
     ASSERT_EQ(r.code, 0) << r.err;
     std::string summary = read_text(out / "summary.json");
     const double dt = json_number(summary, "dt");
@@ -580,15 +621,18 @@ TEST_F(Cli, SetOverridesAKeyAndRefusesABadPath) {
     EXPECT_NEAR(json_number(summary, "steps"), 2.0 * short_steps, 1.0);
 
     const fs::path never = dir_ / "never";
-    for (const char* bad : {"walls.nosuch.material=glass", "walls[3].material=glass", "time.durtion=1",
-                            "time.duration=-1", "noequals"}) {
+    for (const char* bad : {"walls.nosuch.material=glass", "walls[3].material=glass",
+                            "time.durtion=1", "time.duration=-1", "noequals"}) {
         r = grist({"run", scene.string(), "--out", never.string(), "--quiet", "--set", bad});
         EXPECT_EQ(r.code, 2) << "--set " << bad << "\n" << r.err;
         EXPECT_FALSE(fs::exists(never)) << "--set " << bad;
     }
-    r = grist({"run", scene.string(), "--out", never.string(), "--quiet", "--set", "walls.nosuch.material=glass"});
-    EXPECT_NE(r.err.find("--set walls.nosuch.material: no entry named 'nosuch'"), std::string::npos) << r.err;
-    r = grist({"run", scene.string(), "--out", never.string(), "--quiet", "--set", "time.durtion=1"});
+    r = grist({"run", scene.string(), "--out", never.string(), "--quiet", "--set",
+               "walls.nosuch.material=glass"});
+    EXPECT_NE(r.err.find("--set walls.nosuch.material: no entry named 'nosuch'"), std::string::npos)
+        << r.err;
+    r = grist(
+        {"run", scene.string(), "--out", never.string(), "--quiet", "--set", "time.durtion=1"});
     EXPECT_NE(r.err.find("did you mean 'duration'"), std::string::npos) << r.err;
 }
 
@@ -634,7 +678,8 @@ TEST_F(Cli, ResultsDoNotDependOnTheThreadCount) {
     EXPECT_EQ(json_number(read_text(out2 / "summary.json"), "threads"), 2.0);
     EXPECT_GT(json_number(read_text(out1 / "summary.json"), "max_overlap_over_radius"), 0.0)
         << "no contacts: the comparison would prove little";
-    const std::string a = read_text(out1 / "final_particles.csv"), b = read_text(out2 / "final_particles.csv");
+    const std::string a = read_text(out1 / "final_particles.csv"),
+                      b = read_text(out2 / "final_particles.csv");
     ASSERT_FALSE(a.empty());
     EXPECT_TRUE(a == b) << "final_particles.csv differs between --threads 1 and --threads 2";
     EXPECT_TRUE(read_text(out1 / "series.csv") == read_text(out2 / "series.csv"));
@@ -646,11 +691,15 @@ TEST_F(Cli, ResultsDoNotDependOnTheThreadCount) {
 // (Hertz-Mindlin with CDT, a rotating cylinder wall with caps, 0.05 s) and
 // the paddle blender (a turning mesh impeller in a mesh bowl, 0.03 s).
 TEST_F(Cli, NoSimdGivesTheSameBits) {
-    for (auto [name, duration] : {std::pair{"rotating_drum", "0.05"}, std::pair{"paddle_blender", "0.03"}}) {
-        const std::string scene = std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/" + name + ".yaml";
-        const fs::path simd = dir_ / (std::string(name) + "_simd"), scalar = dir_ / (std::string(name) + "_scalar");
-        const std::vector<std::string> common{"--quiet", "--threads", "1", "--set",
-                                              std::string("time.duration=") + duration, "--set", "output.plot=false"};
+    for (auto [name, duration] :
+         {std::pair{"rotating_drum", "0.05"}, std::pair{"paddle_blender", "0.03"}}) {
+        const std::string scene =
+            std::string(GRIST_SOURCE_DIR) + "/scenes/catalogue/" + name + ".yaml";
+        const fs::path simd = dir_ / (std::string(name) + "_simd"),
+                       scalar = dir_ / (std::string(name) + "_scalar");
+        const std::vector<std::string> common{
+            "--quiet", "--threads",        "1", "--set", std::string("time.duration=") + duration,
+            "--set",   "output.plot=false"};
         std::vector<std::string> a{"run", scene, "--out", simd.string()};
         std::vector<std::string> b{"run", scene, "--out", scalar.string(), "--no-simd"};
         a.insert(a.end(), common.begin(), common.end());
@@ -659,9 +708,13 @@ TEST_F(Cli, NoSimdGivesTheSameBits) {
         ASSERT_EQ(r.code, 0) << r.err;
         r = grist(b);
         ASSERT_EQ(r.code, 0) << r.err;
-        EXPECT_NE(read_text(scalar / "summary.json").find("\"simd_kernels\": false"), std::string::npos);
-        EXPECT_GT(json_number(read_text(simd / "summary.json"), "max_overlap_over_radius"), 0.0) << name;
-        EXPECT_TRUE(read_text(simd / "final_particles.csv") == read_text(scalar / "final_particles.csv")) << name;
+        EXPECT_NE(read_text(scalar / "summary.json").find("\"simd_kernels\": false"),
+                  std::string::npos);
+        EXPECT_GT(json_number(read_text(simd / "summary.json"), "max_overlap_over_radius"), 0.0)
+            << name;
+        EXPECT_TRUE(read_text(simd / "final_particles.csv") ==
+                    read_text(scalar / "final_particles.csv"))
+            << name;
         EXPECT_TRUE(read_text(simd / "walls.csv") == read_text(scalar / "walls.csv")) << name;
         EXPECT_TRUE(read_text(simd / "series.csv") == read_text(scalar / "series.csv")) << name;
     }
@@ -674,14 +727,16 @@ TEST_F(Cli, ParticleFileSourceIsRead) {
         for (int j = 0; j < 3; ++j)
             for (int k = 0; k < 3; ++k) {
                 char row[160];
-                std::snprintf(row, sizeof row, "%g,%g,%g,1.0e-3,glass,%g,0,-0.1\n", -0.003 + 0.003 * i,
-                              -0.003 + 0.003 * j, 0.002 + 0.003 * k, 0.05 * (i - 1));
+                std::snprintf(row, sizeof row, "%g,%g,%g,1.0e-3,glass,%g,0,-0.1\n",
+                              -0.003 + 0.003 * i, -0.003 + 0.003 * j, 0.002 + 0.003 * k,
+                              0.05 * (i - 1));
                 csv += row;
             }
     write("lattice.csv", csv);
-    const fs::path scene = write("file.yaml", box_scene("{duration: 0.001}",
-                                                         "  - {name: lattice, material: glass, file: lattice.csv}\n",
-                                                         "output: {plot: false}\n"));
+    const fs::path scene =
+        write("file.yaml", box_scene("{duration: 0.001}",
+                                     "  - {name: lattice, material: glass, file: lattice.csv}\n",
+                                     "output: {plot: false}\n"));
     const fs::path out = dir_ / "out";
     Result r = grist({"run", scene.string(), "--out", out.string(), "--quiet", "--threads", "1"});
     ASSERT_EQ(r.code, 0) << r.err;
@@ -692,23 +747,28 @@ TEST_F(Cli, ParticleFileSourceIsRead) {
     // final_particles.csv is itself a particle file: a settled state can seed
     // the next scene.
     fs::copy_file(out / "final_particles.csv", dir_ / "restart.csv");
-    const fs::path restart = write("restart.yaml", box_scene("{duration: 0.001}",
-                                                              "  - {name: again, material: glass, file: restart.csv}\n",
-                                                              "output: {plot: false}\n"));
-    r = grist({"run", restart.string(), "--out", (dir_ / "out2").string(), "--quiet", "--threads", "1"});
+    const fs::path restart =
+        write("restart.yaml", box_scene("{duration: 0.001}",
+                                        "  - {name: again, material: glass, file: restart.csv}\n",
+                                        "output: {plot: false}\n"));
+    r = grist(
+        {"run", restart.string(), "--out", (dir_ / "out2").string(), "--quiet", "--threads", "1"});
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(json_number(read_text(dir_ / "out2" / "summary.json"), "particles"), 27.0);
 }
 
 TEST_F(Cli, MalformedParticleFileNamesFileAndLine) {
-    const fs::path scene = write("file.yaml", box_scene("{duration: 0.001}",
-                                                         "  - {name: lattice, material: glass, file: bad.csv}\n"));
+    const fs::path scene = write(
+        "file.yaml",
+        box_scene("{duration: 0.001}", "  - {name: lattice, material: glass, file: bad.csv}\n"));
     const fs::path out = dir_ / "out";
     // Line 3 has a missing value, then a value that is not a number.
     const std::vector<std::pair<std::string, std::string>> cases = {
         {"x,y,z,radius\n0,0,0.002,1e-3\n0.004,0,0.002\n", "row has 3 values, header has 4"},
-        {"x,y,z,radius\n0,0,0.002,1e-3\n0.004,zero,0.002,1e-3\n", "column 'y': 'zero' is not a finite number"},
-        {"x,y,z,radius,material\n0,0,0.002,1e-3,glass\n0.004,0,0.002,1e-3,glas\n", "unknown material 'glas'"},
+        {"x,y,z,radius\n0,0,0.002,1e-3\n0.004,zero,0.002,1e-3\n",
+         "column 'y': 'zero' is not a finite number"},
+        {"x,y,z,radius,material\n0,0,0.002,1e-3,glass\n0.004,0,0.002,1e-3,glas\n",
+         "unknown material 'glas'"},
     };
     for (const auto& [text, message] : cases) {
         write("bad.csv", text);

@@ -51,7 +51,8 @@ TEST(HertzMindlin, WorkedCheck_6_1_8) {
     g.lever_i = g.lever_j = R - delta / 2;
     g.radius_i = g.radius_j = R;
     Vec3 xi{0, 2.0e-6, 0};  // history after the advance step: evaluate with dt = 0
-    const ContactResult r = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 0.0, {}, xi);
+    const ContactResult r =
+        ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 0.0, {}, xi);
     expect_rel(r.normal_force, 84.60791);
     expect_rel(r.force_i.x, -84.60791);
     expect_rel(r.force_i.y, -24.62429);
@@ -66,7 +67,8 @@ TEST(HertzMindlin, WorkedCheck_6_1_8) {
     gj.normal = {-1, 0, 0};
     gj.contact_velocity = -g.contact_velocity;
     Vec3 xj{0, -2.0e-6, 0};
-    const ContactResult rj = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, gj, 0.0, {}, xj);
+    const ContactResult rj =
+        ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, gj, 0.0, {}, xj);
     expect_rel(rj.force_i.x, -r.force_i.x);
     expect_rel(rj.force_i.y, -r.force_i.y);
     expect_rel(rj.torque_i.z, r.torque_j.z);
@@ -86,7 +88,8 @@ TEST(HertzMindlin, CoulombLimitKeepsSpringConsistent) {
     g.m_eff = m / 2;
     g.lever_i = g.lever_j = R - delta / 2;
     Vec3 xi{0, 1.0e-5, 0};
-    const ContactResult r = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 1e-6, {}, xi);
+    const ContactResult r =
+        ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 1e-6, {}, xi);
     const double ft = std::hypot(r.force_i.y, r.force_i.z);
     expect_rel(ft, 0.35 * r.normal_force);
     const double s_t = 8.0 * p.g_star * std::sqrt(g.r_eff * delta);
@@ -114,7 +117,9 @@ TEST(HertzMindlin, HistoryRotatedOntoNewTangentPlaneKeepsLength) {
 TEST(LinearSpring, EdemExample_6_11) {
     // m = 7.63e-3 kg, R = 9 mm, E = 2.6e8 Pa, V = 3 m/s, e = 0.5.
     const double m_eff = 7.63e-3 / 2, r_eff = 4.5e-3;
-    struct Row { double nu, e_star, k, c, tc_undamped, tc_damped; };
+    struct Row {
+        double nu, e_star, k, c, tc_undamped, tc_damped;
+    };
     for (const Row& row : {Row{0.25, 1.386667e8, 2.015733e5, 11.94945, 4.321959e-4, 4.425905e-4},
                            Row{0.30, 1.428571e8, 2.064320e5, 12.09260, 4.270794e-4, 4.373510e-4}}) {
         Material mat{"m", 2000.0, 2.6e8, row.nu};
@@ -133,7 +138,8 @@ TEST(LinearSpring, EdemExample_6_11) {
         if (row.nu == 0.25) {
             // Peak elastic overlap V sqrt(m*/k) equals the Hertz value 4.1272e-4 m.
             expect_rel(3.0 * std::sqrt(m_eff / lin.stiffness), 4.1272e-4, 1e-4);
-            expect_rel(hertz_peak_overlap(m_eff, r_eff, p.e_star, 3.0), 3.0 * std::sqrt(m_eff / lin.stiffness), 1e-12);
+            expect_rel(hertz_peak_overlap(m_eff, r_eff, p.e_star, 3.0),
+                       3.0 * std::sqrt(m_eff / lin.stiffness), 1e-12);
         }
         // The law itself: F_n = k delta + c delta_dot, k_t = k.
         ContactGeometry g{};
@@ -144,7 +150,8 @@ TEST(LinearSpring, EdemExample_6_11) {
         g.m_eff = m_eff;
         g.lever_i = g.lever_j = 9e-3;
         Vec3 xi{};
-        const ContactResult r = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>::apply(p, g, 1e-6, lin, xi);
+        const ContactResult r =
+            ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>::apply(p, g, 1e-6, lin, xi);
         expect_rel(r.normal_force, lin.stiffness * 1e-4 + lin.damping * 0.5);
         expect_rel(r.force_i.x, -lin.stiffness * 0.2e-6 - lin.damping * 0.2);
     }
@@ -168,7 +175,8 @@ TEST(CdtRolling, EdemStandardTorque) {
     g.spin_i = {0, 0, 10};
     g.spin_j = {0, 3, 0};
     Vec3 xi{};
-    const ContactResult r = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>::apply(p, g, 0.0, {}, xi);
+    const ContactResult r =
+        ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>::apply(p, g, 0.0, {}, xi);
     const double f_el = (4.0 / 3.0) * p.e_star * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
     expect_rel(r.normal_force, f_el);
     expect_rel(r.torque_i.z, -0.01 * f_el * 5e-3);

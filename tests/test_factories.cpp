@@ -115,7 +115,8 @@ TEST(Fill, SameSeedSameParticles) {
     EXPECT_NE(norm(a[0] - c[0]), 0.0);
 }
 
-double mean_of(const SizeDistribution& d, int n, std::uint64_t seed, double* lo = nullptr, double* hi = nullptr) {
+double mean_of(const SizeDistribution& d, int n, std::uint64_t seed, double* lo = nullptr,
+               double* hi = nullptr) {
     Rng rng(seed);
     double sum = 0.0, mn = 1e300, mx = 0.0;
     for (int k = 0; k < n; ++k) {
@@ -149,8 +150,8 @@ TEST(SizeDistribution, TruncatedNormalMeanIsTheClosedForm) {
     d.kind = SizeKind::Normal;
     d.mean = 1e-3;
     d.std_dev = 2e-4;
-    d.min = 8e-4;   // a = -1
-    d.max = 1.4e-3; // b = +2
+    d.min = 8e-4;    // a = -1
+    d.max = 1.4e-3;  // b = +2
     const double phi_a = std::exp(-0.5) / std::sqrt(2 * std::numbers::pi);
     const double phi_b = std::exp(-2.0) / std::sqrt(2 * std::numbers::pi);
     const double mass = 0.5 * (std::erf(2.0 / std::sqrt(2.0)) - std::erf(-1.0 / std::sqrt(2.0)));

@@ -52,7 +52,8 @@ ImpactResult run_impact(const Material& mat, const InteractionDef& def, double r
     const PairParams& p = s.table.get(0, on_plane ? 1 : 0);
     double tc = hertz_contact_time(m_eff, r_eff, p.e_star, speed);
     if (def.normal == NormalLaw::LinearSpring)
-        tc = linear_contact_time(m_eff, linear_coefficients(p, r_eff, m_eff).stiffness, def.restitution);
+        tc = linear_contact_time(m_eff, linear_coefficients(p, r_eff, m_eff).stiffness,
+                                 def.restitution);
     s.dt = tc / steps_per_contact;
     s.initialize();
     ImpactResult out;
@@ -60,8 +61,10 @@ ImpactResult run_impact(const Material& mat, const InteractionDef& def, double r
     int contact_steps = 0;
     for (int k = 0; k < 100 * static_cast<int>(steps_per_contact); ++k) {
         EXPECT_TRUE(s.step());
-        const double overlap = on_plane ? s.wall_contacts().overlap.empty() ? 0.0 : s.wall_contacts().overlap[0]
-                                        : s.pairs().overlap.empty() ? 0.0 : s.pairs().overlap[0];
+        const double overlap =
+            on_plane ? s.wall_contacts().overlap.empty() ? 0.0 : s.wall_contacts().overlap[0]
+            : s.pairs().overlap.empty() ? 0.0
+                                        : s.pairs().overlap[0];
         if (overlap > 0.0) {
             touched = true;
             ++contact_steps;
@@ -74,8 +77,10 @@ ImpactResult run_impact(const Material& mat, const InteractionDef& def, double r
     EXPECT_TRUE(touched);
     out.contact_time = contact_steps * s.dt;
     // Speeds after separation (no gravity: they stay constant).
-    if (on_plane) out.restitution = s.particles.velocity[0].x / speed;
-    else out.restitution = (s.particles.velocity[1].x - s.particles.velocity[0].x) / speed;
+    if (on_plane)
+        out.restitution = s.particles.velocity[0].x / speed;
+    else
+        out.restitution = (s.particles.velocity[1].x - s.particles.velocity[0].x) / speed;
     return out;
 }
 
@@ -85,8 +90,8 @@ TEST(HertzImpact, TwoGlassSpheres_ChungOoi1) {
     def.restitution = 1.0;
     def.friction = 0.0;
     const ImpactResult r = run_impact(glass, def, 0.010, 20.0, false, 2000.0);
-    std::printf("two spheres: delta_max %.7e F_max %.7e t_c %.7e e %.8f\n", r.peak_overlap, r.peak_force,
-                r.contact_time, r.restitution);
+    std::printf("two spheres: delta_max %.7e F_max %.7e t_c %.7e e %.8f\n", r.peak_overlap,
+                r.peak_force, r.contact_time, r.restitution);
     EXPECT_NEAR(r.peak_overlap, 2.741127e-4, 0.002 * 2.741127e-4);
     EXPECT_NEAR(r.peak_force, 1.069689e4, 0.002 * 1.069689e4);
     EXPECT_NEAR(r.contact_time, 4.033946e-5, 0.01 * 4.033946e-5);
@@ -99,8 +104,8 @@ TEST(HertzImpact, AluminiumSphereOnRigidPlane_8_2) {
     def.restitution = 1.0;
     def.friction = 0.0;
     const ImpactResult r = run_impact(al, def, 0.10, 0.2, true, 2000.0);
-    std::printf("sphere-plane: delta_max %.7e F_max %.7e t_c %.7e e %.8f\n", r.peak_overlap, r.peak_force,
-                r.contact_time, r.restitution);
+    std::printf("sphere-plane: delta_max %.7e F_max %.7e t_c %.7e e %.8f\n", r.peak_overlap,
+                r.peak_force, r.contact_time, r.restitution);
     EXPECT_NEAR(r.peak_overlap, 4.930154e-5, 0.002 * 4.930154e-5);
     EXPECT_NEAR(r.peak_force, 1.146571e4, 0.002 * 1.146571e4);
     EXPECT_NEAR(r.contact_time, 7.255400e-4, 0.01 * 7.255400e-4);
@@ -127,8 +132,8 @@ TEST_P(Restitution, RecoveredWithinOnePercent) {
     def.characteristic_velocity = 1.0;
     const ImpactResult r = run_impact(mat, def, 0.005, 1.0, c.on_plane, kStepsPerContact);
     std::printf("%s e_in %.2f %s: e_out %.6f (rel. error %.2e)\n",
-                c.law == NormalLaw::LinearSpring ? "linear" : "hertz", c.e, c.on_plane ? "plane" : "pair",
-                r.restitution, r.restitution / c.e - 1.0);
+                c.law == NormalLaw::LinearSpring ? "linear" : "hertz", c.e,
+                c.on_plane ? "plane" : "pair", r.restitution, r.restitution / c.e - 1.0);
     // Exact for the continuous laws (force-laws.md 8.3, 8.6); the discrete
     // end of contact costs O(c dt / m*), largest for e = 0.1. The issue's
     // tolerance: 1 %.
@@ -141,24 +146,24 @@ TEST_P(Restitution, RecoveredWithinOnePercent) {
         const PairParams& p = table.get(0, c.on_plane ? 1 : 0);
         const double k = linear_coefficients(p, r_eff, m_eff).stiffness;
         const double tc = linear_contact_time(m_eff, k, c.e);
-        EXPECT_NEAR(r.contact_time, tc, tc / kStepsPerContact + 1e-15) << "contact time within one step";
+        EXPECT_NEAR(r.contact_time, tc, tc / kStepsPerContact + 1e-15)
+            << "contact time within one step";
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    BothLaws, Restitution,
-    ::testing::Values(RestitutionCase{NormalLaw::HertzMindlin, 0.1, false},
-                      RestitutionCase{NormalLaw::HertzMindlin, 0.5, false},
-                      RestitutionCase{NormalLaw::HertzMindlin, 0.9, false},
-                      RestitutionCase{NormalLaw::HertzMindlin, 0.1, true},
-                      RestitutionCase{NormalLaw::HertzMindlin, 0.5, true},
-                      RestitutionCase{NormalLaw::HertzMindlin, 0.9, true},
-                      RestitutionCase{NormalLaw::LinearSpring, 0.1, false},
-                      RestitutionCase{NormalLaw::LinearSpring, 0.5, false},
-                      RestitutionCase{NormalLaw::LinearSpring, 0.9, false},
-                      RestitutionCase{NormalLaw::LinearSpring, 0.1, true},
-                      RestitutionCase{NormalLaw::LinearSpring, 0.5, true},
-                      RestitutionCase{NormalLaw::LinearSpring, 0.9, true}));
+INSTANTIATE_TEST_SUITE_P(BothLaws, Restitution,
+                         ::testing::Values(RestitutionCase{NormalLaw::HertzMindlin, 0.1, false},
+                                           RestitutionCase{NormalLaw::HertzMindlin, 0.5, false},
+                                           RestitutionCase{NormalLaw::HertzMindlin, 0.9, false},
+                                           RestitutionCase{NormalLaw::HertzMindlin, 0.1, true},
+                                           RestitutionCase{NormalLaw::HertzMindlin, 0.5, true},
+                                           RestitutionCase{NormalLaw::HertzMindlin, 0.9, true},
+                                           RestitutionCase{NormalLaw::LinearSpring, 0.1, false},
+                                           RestitutionCase{NormalLaw::LinearSpring, 0.5, false},
+                                           RestitutionCase{NormalLaw::LinearSpring, 0.9, false},
+                                           RestitutionCase{NormalLaw::LinearSpring, 0.1, true},
+                                           RestitutionCase{NormalLaw::LinearSpring, 0.5, true},
+                                           RestitutionCase{NormalLaw::LinearSpring, 0.9, true}));
 
 TEST(LinearSpringImpact, ElasticPeakOverlapEqualsHertz_8_6) {
     // EDEM example material, nu = 0.25, V = 3 m/s: peak 4.1272e-4 m (0.1 %).

@@ -366,7 +366,8 @@ struct RollResult {
 // rolling without slip at v0 along x (force-laws.md 8.11); gravity tilted by
 // `slope` about y so it pulls along +x.
 RollResult run_roll(RollingLaw model, double mu_r, double v0, double slope, double duration,
-                    NormalLaw normal = NormalLaw::HertzMindlin, TangentialLaw tangential = TangentialLaw::Mindlin,
+                    NormalLaw normal = NormalLaw::HertzMindlin,
+                    TangentialLaw tangential = TangentialLaw::Mindlin,
                     double adhesion_fraction = 0.0) {
     constexpr double R = 5e-3, g = 9.81;
     InteractionDef def;
@@ -389,7 +390,8 @@ RollResult run_roll(RollingLaw model, double mu_r, double v0, double slope, doub
     s.walls.back().material = 1;
     const double m = testing::sphere_mass(R, kBeads.density);
     const double e_star = s.table.get(0, 1).e_star;
-    double delta = std::pow(3.0 * m * g * std::cos(slope) / (4.0 * e_star * std::sqrt(R)), 2.0 / 3.0);
+    double delta =
+        std::pow(3.0 * m * g * std::cos(slope) / (4.0 * e_star * std::sqrt(R)), 2.0 / 3.0);
     if (normal == NormalLaw::RockyHysteresis) {
         // Rocky's first loading line F = K_nl s (6.12) carries m g (1 + f_a) at
         // s = m g (1 + f_a) / K_nl: start there, since the undamped law would
@@ -459,11 +461,12 @@ TEST(RollingFriction, EveryNormalLawWithEveryRollingModel_8_11) {
         TangentialLaw tangential;
         const char* name;
     };
-    const Case cases[] = {{NormalLaw::LinearSpring, TangentialLaw::Mindlin, "linear_spring"},
-                          {NormalLaw::HystereticSpring, TangentialLaw::Mindlin, "hysteretic_spring"},
-                          {NormalLaw::RockyHysteresis, TangentialLaw::Mindlin, "rocky_linear_hysteresis"},
-                          {NormalLaw::RockyHysteresis, TangentialLaw::RockySliding, "rocky_linear_hysteresis+rocky"},
-                          {NormalLaw::Jkr, TangentialLaw::Mindlin, "jkr (gamma 0)"}};
+    const Case cases[] = {
+        {NormalLaw::LinearSpring, TangentialLaw::Mindlin, "linear_spring"},
+        {NormalLaw::HystereticSpring, TangentialLaw::Mindlin, "hysteretic_spring"},
+        {NormalLaw::RockyHysteresis, TangentialLaw::Mindlin, "rocky_linear_hysteresis"},
+        {NormalLaw::RockyHysteresis, TangentialLaw::RockySliding, "rocky_linear_hysteresis+rocky"},
+        {NormalLaw::Jkr, TangentialLaw::Mindlin, "jkr (gamma 0)"}};
     for (const Case& c : cases)
         for (RollingLaw model : {RollingLaw::Cdt, RollingLaw::Rvd, RollingLaw::Epsd}) {
             const LawId id = law_id(c.normal, model, false, c.tangential);
@@ -474,10 +477,12 @@ TEST(RollingFriction, EveryNormalLawWithEveryRollingModel_8_11) {
             // constant torques. (The undamped hysteretic laws, b_n = 0, keep a
             // small normal vibration on their unloading line, so |v_x| is checked.)
             const bool epsd = model == RollingLaw::Epsd;
-            const RollResult r = run_roll(model, 0.1, 0.1, 0.0, epsd ? 0.3 : 0.12, c.normal, c.tangential);
+            const RollResult r =
+                run_roll(model, 0.1, 0.1, 0.0, epsd ? 0.3 : 0.12, c.normal, c.tangential);
             std::printf("%s + %s: a %.7f final |v_x| %.2e\n", c.name, law_name(id), r.deceleration,
                         r.final_rolling_speed);
-            EXPECT_NEAR(r.deceleration, 0.7007143, 0.01 * 0.7007143) << c.name << " " << law_name(id);
+            EXPECT_NEAR(r.deceleration, 0.7007143, 0.01 * 0.7007143)
+                << c.name << " " << law_name(id);
             if (epsd) {
                 EXPECT_LT(r.final_rolling_speed, 1e-4) << c.name;
             }
@@ -494,7 +499,8 @@ TEST(RollingFriction, RockyAdhesionWithEveryRollingModel_6_13_8_11) {
             const LawId id = law_id(NormalLaw::RockyHysteresis, model, false, t, true);
             EXPECT_TRUE(law_spec(id).adhesive);
             // v0 = 0.2 m/s: still rolling at the end of the window (t = 0.1 s).
-            const RollResult r = run_roll(model, 0.1, 0.2, 0.0, 0.12, NormalLaw::RockyHysteresis, t, 0.5);
+            const RollResult r =
+                run_roll(model, 0.1, 0.2, 0.0, 0.12, NormalLaw::RockyHysteresis, t, 0.5);
             std::printf("%s: a %.7f\n", law_name(id), r.deceleration);
             EXPECT_NEAR(r.deceleration, 1.0510714, 0.01 * 1.0510714) << law_name(id);
         }

@@ -96,12 +96,16 @@ TEST(RockyTangential, StaticToDynamicSequence_6_14_and_8_14) {
         bool sliding;
     };
     const Step expected[] = {
-        {1.2e-4, -0.12, false},  {1.2e-4, -0.24, false}, {1.2e-4, -0.36, false},
-        {1.2e-4, -0.48, false},  {1.2e-4, -0.30, true},  // trial -0.60 > mu_s F_n: slides at mu_d
-                                                         // F_n
-        {1.2e-4, -0.30, true},                           // trial -0.42 >= mu_d F_n: still sliding
-        {-1.2e-4, -0.18, false},                         // trial -0.18 < mu_d F_n: sticks
-        {-1.2e-4, -0.06, false}, {-1.2e-4, 0.06, false},
+        {1.2e-4, -0.12, false},
+        {1.2e-4, -0.24, false},
+        {1.2e-4, -0.36, false},
+        {1.2e-4, -0.48, false},
+        {1.2e-4, -0.30, true},    // trial -0.60 > mu_s F_n: slides at mu_d
+                                  // F_n
+        {1.2e-4, -0.30, true},    // trial -0.42 >= mu_d F_n: still sliding
+        {-1.2e-4, -0.18, false},  // trial -0.18 < mu_d F_n: sticks
+        {-1.2e-4, -0.06, false},
+        {-1.2e-4, 0.06, false},
     };
     double worst = 0.0;
     int k = 0;

@@ -102,15 +102,17 @@ std::vector<double> run_state(int threads, const InteractionDef& def = drum_def(
     s.gravity = {0, 0, -9.81};
     s.neighbor.sort_every = 1;
     s.min_parallel_particles = 0;  // thread even this small system
-    s.walls.push_back(Wall::cylinder("drum", Vec3{0.01, 0.01, 0.01}, Vec3{0, 1, 0}, 0.011, 0.022, true));
+    s.walls.push_back(
+        Wall::cylinder("drum", Vec3{0.01, 0.01, 0.01}, Vec3{0, 1, 0}, 0.011, 0.022, true));
     s.walls.back().material = 1;
     s.walls.back().motion.angular_velocity = {0, 20.0, 0};
     s.walls.back().motion.rotation_point = {0.01, 0.01, 0.01};
     Rng rng(11);
     for (int k = 0; k < 1200; ++k) {
         const double r = rng.uniform(2e-4, 6e-4);
-        s.add_sphere(Vec3{rng.uniform(0.003, 0.017), rng.uniform(0.003, 0.017), rng.uniform(0.003, 0.017)},
-                     Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)}, Vec3{}, r, 0);
+        s.add_sphere(
+            Vec3{rng.uniform(0.003, 0.017), rng.uniform(0.003, 0.017), rng.uniform(0.003, 0.017)},
+            Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)}, Vec3{}, r, 0);
     }
     s.initialize();
     for (int k = 0; k < 400; ++k) EXPECT_TRUE(s.step());
@@ -119,9 +121,11 @@ std::vector<double> run_state(int threads, const InteractionDef& def = drum_def(
     std::vector<std::size_t> by_id(s.particles.size());
     for (std::size_t p = 0; p < s.particles.size(); ++p) by_id[s.particles.id[p]] = p;
     for (std::size_t q : by_id)
-        for (const Vec3* v : {&s.particles.position[q], &s.particles.velocity[q], &s.particles.angular_velocity[q]})
+        for (const Vec3* v :
+             {&s.particles.position[q], &s.particles.velocity[q], &s.particles.angular_velocity[q]})
             state.insert(state.end(), {v->x, v->y, v->z});
-    for (double c : {s.walls[0].force.x, s.walls[0].force.z, s.walls[0].torque.y, s.kinetic_energy()})
+    for (double c :
+         {s.walls[0].force.x, s.walls[0].force.z, s.walls[0].torque.y, s.kinetic_energy()})
         state.push_back(c);
     return state;
 }

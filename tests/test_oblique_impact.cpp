@@ -40,22 +40,26 @@ TEST_P(ObliqueImpact, GrossSlidingMatchesCoulombImpulse) {
     bool touched = false;
     for (int k = 0; k < 200000; ++k) {
         ASSERT_TRUE(s.step());
-        const bool in_contact = !s.wall_contacts().overlap.empty() && s.wall_contacts().overlap[0] > 0.0;
-        if (in_contact) touched = true;
-        else if (touched) break;
+        const bool in_contact =
+            !s.wall_contacts().overlap.empty() && s.wall_contacts().overlap[0] > 0.0;
+        if (in_contact)
+            touched = true;
+        else if (touched)
+            break;
     }
     ASSERT_TRUE(touched);
     const double e_t = s.particles.velocity[0].x / vt;
     const double spin = std::fabs(s.particles.angular_velocity[0].y);
-    std::printf("theta %.0f: e_t %.6f (expected %.6f), |omega| %.3f (expected %.2f), e_n %.6f\n", c.theta_deg,
-                e_t, c.e_t, spin, c.spin, s.particles.velocity[0].z / vn);
+    std::printf("theta %.0f: e_t %.6f (expected %.6f), |omega| %.3f (expected %.2f), e_n %.6f\n",
+                c.theta_deg, e_t, c.e_t, spin, c.spin, s.particles.velocity[0].z / vn);
     EXPECT_NEAR(e_t, c.e_t, 0.005 * c.e_t);
     EXPECT_NEAR(spin, c.spin, 0.005 * c.spin);
     EXPECT_GT(s.particles.angular_velocity[0].y, 0.0) << "spin in the forward-rolling sense";
 }
 
 INSTANTIATE_TEST_SUITE_P(ThorntonAngles, ObliqueImpact,
-                         ::testing::Values(ObliqueCase{45, 0.816000, 507.42}, ObliqueCase{60, 0.893768, 358.80},
+                         ::testing::Values(ObliqueCase{45, 0.816000, 507.42},
+                                           ObliqueCase{60, 0.893768, 358.80},
                                            ObliqueCase{80, 0.967556, 124.61}));
 
 }  // namespace

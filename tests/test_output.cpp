@@ -7,8 +7,8 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -29,7 +29,7 @@ using namespace grist;
 namespace {
 
 class OutputTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
         dir_ = fs::temp_directory_path() /
@@ -89,7 +89,9 @@ double parse_double(const std::string& s) {
     return v;
 }
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 ParticleStore sample_store() {
     ParticleStore p;
@@ -165,8 +167,8 @@ void expect_same_doubles(const std::vector<double>& got, const std::vector<doubl
                          const std::string& what) {
     ASSERT_EQ(got.size(), want.size()) << what;
     for (std::size_t k = 0; k < got.size(); ++k)
-        EXPECT_TRUE(same_bits(got[k], want[k])) << what << "[" << k << "]: " << got[k] << " vs "
-                                                << want[k];
+        EXPECT_TRUE(same_bits(got[k], want[k]))
+            << what << "[" << k << "]: " << got[k] << " vs " << want[k];
 }
 
 }  // namespace
@@ -493,8 +495,8 @@ TEST_F(OutputTest, PlotProducesAPng) {
     std::string error = "stale";
     // Quotes, backslashes, a newline and enhanced-text markup in user strings.
     const bool ok = output::plot_time_series_png(
-        dir_ / "series.csv", dir_ / "series.png", "it's a \"test\"\n_{x}^2 @ \\n",
-        "time", {"kinetic_energy", "potential"}, "energy (J) 'quoted'", &error);
+        dir_ / "series.csv", dir_ / "series.png", "it's a \"test\"\n_{x}^2 @ \\n", "time",
+        {"kinetic_energy", "potential"}, "energy (J) 'quoted'", &error);
     ASSERT_TRUE(ok) << error;
     EXPECT_TRUE(error.empty());
     const std::string png = slurp(dir_ / "series.png");
@@ -509,18 +511,20 @@ TEST_F(OutputTest, PlotProducesAPng) {
 TEST_F(OutputTest, PlotWithOneXColumnPerY) {
     if (::access("/usr/bin/gnuplot", X_OK) != 0) GTEST_SKIP() << "/usr/bin/gnuplot not installed";
     output::TimeSeriesCsv csv(dir_ / "walls.csv", {"time", "a_z", "a_fz", "b_z", "b_fz"});
-    for (int k = 0; k < 20; ++k) csv.add_row({0.01 * k, 0.1 - 0.001 * k, 2.0 * k, 0.1 - 0.002 * k, 1.0 * k});
+    for (int k = 0; k < 20; ++k)
+        csv.add_row({0.01 * k, 0.1 - 0.001 * k, 2.0 * k, 0.1 - 0.002 * k, 1.0 * k});
     csv.flush();
     std::string error;
-    ASSERT_TRUE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "p.png", "t", "a_z", {"a_fz", "b_fz"}, "N",
-                                             &error, {}, {"a_z", "b_z"}, "z (m)"))
+    ASSERT_TRUE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "p.png", "t", "a_z",
+                                             {"a_fz", "b_fz"}, "N", &error, {}, {"a_z", "b_z"},
+                                             "z (m)"))
         << error;
     EXPECT_EQ(slurp(dir_ / "p.png").substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-    EXPECT_FALSE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "q.png", "t", "a_z", {"a_fz", "b_fz"}, "N",
-                                              &error, {}, {"a_z"}));
+    EXPECT_FALSE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "q.png", "t", "a_z",
+                                              {"a_fz", "b_fz"}, "N", &error, {}, {"a_z"}));
     EXPECT_NE(error.find("one x column per y column"), std::string::npos) << error;
-    EXPECT_FALSE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "q.png", "t", "a_z", {"a_fz", "b_fz"}, "N",
-                                              &error, {}, {"a_z", "c_z"}));
+    EXPECT_FALSE(output::plot_time_series_png(dir_ / "walls.csv", dir_ / "q.png", "t", "a_z",
+                                              {"a_fz", "b_fz"}, "N", &error, {}, {"a_z", "c_z"}));
     EXPECT_NE(error.find("\"c_z\""), std::string::npos) << error;
     EXPECT_FALSE(fs::exists(dir_ / "q.png"));
     EXPECT_TRUE(leftovers().empty());
@@ -532,12 +536,11 @@ TEST_F(OutputTest, PlotFailsCleanlyWithoutCrashing) {
     csv.add_row({1.0, 2.0});
     csv.flush();
     std::string error;
-    EXPECT_FALSE(output::plot_time_series_png(dir_ / "s.csv", dir_ / "a.png", "t", "time",
-                                              {"y"}, "y", &error,
-                                              dir_ / "no_such_gnuplot"));
+    EXPECT_FALSE(output::plot_time_series_png(dir_ / "s.csv", dir_ / "a.png", "t", "time", {"y"},
+                                              "y", &error, dir_ / "no_such_gnuplot"));
     EXPECT_NE(error.find("gnuplot not found"), std::string::npos) << error;
-    EXPECT_FALSE(output::plot_time_series_png(dir_ / "s.csv", dir_ / "a.png", "t", "time",
-                                              {"nope"}, "y", &error));
+    EXPECT_FALSE(output::plot_time_series_png(dir_ / "s.csv", dir_ / "a.png", "t", "time", {"nope"},
+                                              "y", &error));
     EXPECT_NE(error.find("\"nope\""), std::string::npos) << error;
     EXPECT_FALSE(output::plot_time_series_png(dir_ / "missing.csv", dir_ / "a.png", "t", "time",
                                               {"y"}, "y", nullptr));
@@ -551,8 +554,8 @@ TEST_F(OutputTest, PlotReportsGnuplotErrors) {
     output::TimeSeriesCsv csv(dir_ / "s.csv", {"time", "y"});
     csv.flush();
     std::string error;
-    EXPECT_FALSE(output::plot_time_series_png(dir_ / "s.csv", dir_ / "a.png", "t", "time",
-                                              {"y"}, "y", &error));
+    EXPECT_FALSE(output::plot_time_series_png(dir_ / "s.csv", dir_ / "a.png", "t", "time", {"y"},
+                                              "y", &error));
     EXPECT_NE(error.find("gnuplot exited with status"), std::string::npos) << error;
     EXPECT_FALSE(fs::exists(dir_ / "a.png"));
     EXPECT_TRUE(leftovers().empty());

@@ -280,11 +280,12 @@ TEST_F(SceneValidation, ContactLawLibraryPart2KeysLoad) {
     using grist::scene::LawKind;
     const std::string one = "  - materials: [sand, sand]\n";
     {
-        const Scene s = load(replaced(kMinimalScene, one,
-                                      "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
-                                      "    friction: 0.6\n    tangential_model: rocky\n    dynamic_friction: 0.4\n"
-                                      "    adhesion: linear\n    adhesion_distance: 2.0e-6\n"
-                                      "    adhesion_stiffness_ratio: 0.1\n"));
+        const Scene s = load(
+            replaced(kMinimalScene, one,
+                     "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
+                     "    friction: 0.6\n    tangential_model: rocky\n    dynamic_friction: 0.4\n"
+                     "    adhesion: linear\n    adhesion_distance: 2.0e-6\n"
+                     "    adhesion_stiffness_ratio: 0.1\n"));
         const auto& i = s.interactions.at(0);
         EXPECT_EQ(i.law, LawKind::RockyLinearHysteresis);
         EXPECT_TRUE(i.rocky_tangential);
@@ -295,18 +296,20 @@ TEST_F(SceneValidation, ContactLawLibraryPart2KeysLoad) {
         EXPECT_DOUBLE_EQ(i.adhesion_stiffness_ratio, 0.1);
     }
     {
-        const Scene s = load(replaced(kMinimalScene, one,
-                                      "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
-                                      "    adhesion: constant\n    adhesion_distance: 1.0e-5\n"
-                                      "    adhesion_force_fraction: 0.5\n"));
+        const Scene s =
+            load(replaced(kMinimalScene, one,
+                          "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
+                          "    adhesion: constant\n    adhesion_distance: 1.0e-5\n"
+                          "    adhesion_force_fraction: 0.5\n"));
         EXPECT_EQ(s.interactions.at(0).adhesion, AdhesionKind::Constant);
         EXPECT_DOUBLE_EQ(s.interactions.at(0).adhesion_force_fraction, 0.5);
         EXPECT_FALSE(s.interactions.at(0).rocky_tangential);
     }
     {
-        const Scene s = load(replaced(kMinimalScene, one,
-                                      "  - materials: [sand, sand]\n    law: jkr\n    surface_energy: 0.05\n"
-                                      "    rolling_friction: 0.05\n"));
+        const Scene s =
+            load(replaced(kMinimalScene, one,
+                          "  - materials: [sand, sand]\n    law: jkr\n    surface_energy: 0.05\n"
+                          "    rolling_friction: 0.05\n"));
         EXPECT_EQ(s.interactions.at(0).law, LawKind::Jkr);
         EXPECT_DOUBLE_EQ(s.interactions.at(0).surface_energy, 0.05);
     }
@@ -317,11 +320,12 @@ TEST_F(SceneValidation, ContactLawLibraryKeysLoad) {
     using grist::scene::RollingKind;
     const std::string one = "  - materials: [sand, sand]\n";
     {
-        const Scene s = load(replaced(kMinimalScene, one,
-                                      "  - materials: [sand, sand]\n    law: hysteretic_spring\n"
-                                      "    restitution: 0.5\n    yield_strength: 1.0e6\n    damping_factor: 0.2\n"
-                                      "    tangential_stiffness_factor: 0.8\n    rolling_friction: 0.05\n"
-                                      "    rolling_model: cdt\n"));
+        const Scene s = load(
+            replaced(kMinimalScene, one,
+                     "  - materials: [sand, sand]\n    law: hysteretic_spring\n"
+                     "    restitution: 0.5\n    yield_strength: 1.0e6\n    damping_factor: 0.2\n"
+                     "    tangential_stiffness_factor: 0.8\n    rolling_friction: 0.05\n"
+                     "    rolling_model: cdt\n"));
         const auto& i = s.interactions.at(0);
         EXPECT_EQ(i.law, LawKind::HystereticSpring);
         ASSERT_TRUE(i.yield_strength && i.damping_factor && i.tangential_stiffness_factor);
@@ -331,13 +335,15 @@ TEST_F(SceneValidation, ContactLawLibraryKeysLoad) {
         EXPECT_EQ(i.rolling_model, RollingKind::Cdt);
     }
     {
-        const Scene s = load(replaced(kMinimalScene, one,
-                                      "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
-                                      "    restitution: 0.3\n    unloading_floor: 1.0e-3\n"
-                                      "    reload_stiffness: loading\n    tangential_stiffness_ratio: 0.5\n"));
+        const Scene s =
+            load(replaced(kMinimalScene, one,
+                          "  - materials: [sand, sand]\n    law: rocky_linear_hysteresis\n"
+                          "    restitution: 0.3\n    unloading_floor: 1.0e-3\n"
+                          "    reload_stiffness: loading\n    tangential_stiffness_ratio: 0.5\n"));
         const auto& i = s.interactions.at(0);
         EXPECT_EQ(i.law, LawKind::RockyLinearHysteresis);
-        ASSERT_TRUE(i.unloading_floor && i.reload_with_loading_stiffness && i.tangential_stiffness_ratio);
+        ASSERT_TRUE(i.unloading_floor && i.reload_with_loading_stiffness &&
+                    i.tangential_stiffness_ratio);
         EXPECT_DOUBLE_EQ(*i.unloading_floor, 1.0e-3);
         EXPECT_TRUE(*i.reload_with_loading_stiffness);
         EXPECT_DOUBLE_EQ(*i.tangential_stiffness_ratio, 0.5);
@@ -361,8 +367,9 @@ TEST_F(SceneValidation, ContactLawLibraryKeysLoad) {
         EXPECT_DOUBLE_EQ(s.interactions.at(0).cohesion_energy_density, 0.0);
     }
     {
-        const Scene s = load(replaced(kMinimalScene, one,
-                                      "  - materials: [sand, sand]\n    cohesion_energy_density: 2.5e4\n"));
+        const Scene s =
+            load(replaced(kMinimalScene, one,
+                          "  - materials: [sand, sand]\n    cohesion_energy_density: 2.5e4\n"));
         EXPECT_DOUBLE_EQ(s.interactions.at(0).cohesion_energy_density, 2.5e4);
         EXPECT_EQ(s.interactions.at(0).rolling_model, RollingKind::Cdt);  // the default
     }
@@ -602,7 +609,8 @@ TEST_F(SceneValidation, PlotWithOneXColumnPerY) {
     ASSERT_EQ(diags.size(), 1u) << dump(diags);
     EXPECT_EQ(diags[0].where.key_path, "output.plots[0].x");
     EXPECT_EQ(diags[0].where.line, line_of(text, "x: [a_z]"));
-    EXPECT_NE(diags[0].message.find("needs one per y column: 1 x and 2 y columns"), std::string::npos)
+    EXPECT_NE(diags[0].message.find("needs one per y column: 1 x and 2 y columns"),
+              std::string::npos)
         << diags[0].message;
 }
 
@@ -928,8 +936,9 @@ const BadCase kBadCases[] = {
      "    rolling_friction: 0.01\n    surface_energy: 0.05", "interactions[0].surface_energy",
      "surface_energy only applies to law jkr (this interaction uses hertz_mindlin",
      "    surface_energy: 0.05"},
-    {"SurfaceEnergyNegative", "law: hertz_mindlin", "law: jkr\n    surface_energy: -1", "interactions[0].surface_energy",
-     "surface_energy -1 must be >= 0 (J/m^2)", "    surface_energy: -1"},
+    {"SurfaceEnergyNegative", "law: hertz_mindlin", "law: jkr\n    surface_energy: -1",
+     "interactions[0].surface_energy", "surface_energy -1 must be >= 0 (J/m^2)",
+     "    surface_energy: -1"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, SceneBadValue, ::testing::ValuesIn(kBadCases),

@@ -31,7 +31,9 @@ inline System make_system(const std::vector<Material>& materials, const Interact
 }
 
 // A material stiff enough to act as a rigid wall (E* -> E/(1 - nu^2) of the particle).
-inline Material rigid_material() { return Material{"rigid", 7800.0, 1e40, 0.3}; }
+inline Material rigid_material() {
+    return Material{"rigid", 7800.0, 1e40, 0.3};
+}
 
 // The square [-half, half]^2 at z = 0 tiled into n x n squares of two
 // triangles each, normals +z (mesh-wall tests against the analytic plane).
@@ -47,7 +49,8 @@ inline std::shared_ptr<const geometry::TriangleMesh> tiled_square(double half, i
             t.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
             t.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
         }
-    return std::make_shared<const geometry::TriangleMesh>(geometry::TriangleMesh::from_triangles(v, t, 0.0));
+    return std::make_shared<const geometry::TriangleMesh>(
+        geometry::TriangleMesh::from_triangles(v, t, 0.0));
 }
 
 }  // namespace grist::testing

@@ -54,8 +54,10 @@ TEST(SphereOnPlane, SlidingSphereStartsRollingAtFiveSevenths) {
     def.restitution = 0.3;
     def.friction = 0.3;
     const double v0 = 1.0;
-    const double e_star = InteractionTable({kBeads, testing::rigid_material()},
-                                           std::vector<InteractionDef>(4, def)).get(0, 1).e_star;
+    const double e_star =
+        InteractionTable({kBeads, testing::rigid_material()}, std::vector<InteractionDef>(4, def))
+            .get(0, 1)
+            .e_star;
     System s = sphere_on_floor(def, kR - static_overlap(e_star), {v0, 0, 0}, {});
     s.dt = 5e-6;
     s.initialize();
@@ -77,8 +79,10 @@ TEST(SphereOnPlane, CdtRollingFrictionDecelerationMatchesAnalytic) {
     def.friction = 0.5;
     def.rolling_friction = 0.1;
     const double v0 = 0.1;
-    const double e_star = InteractionTable({kBeads, testing::rigid_material()},
-                                           std::vector<InteractionDef>(4, def)).get(0, 1).e_star;
+    const double e_star =
+        InteractionTable({kBeads, testing::rigid_material()}, std::vector<InteractionDef>(4, def))
+            .get(0, 1)
+            .e_star;
     System s = sphere_on_floor(def, kR - static_overlap(e_star), {v0, 0, 0}, {0, v0 / kR, 0});
     s.dt = 5e-6;
     s.initialize();
@@ -115,7 +119,8 @@ TEST(WallLoads, ReactionEqualsMinusParticleForce) {
         EXPECT_NEAR(reaction.y, -f.y, 1e-12 * norm(f));
         EXPECT_NEAR(reaction.z, -f.z, 1e-12 * norm(f));
         // Angular momentum: wall torque about its origin = -(r x F + T) of the particle.
-        const Vec3 expected = -(cross(s.particles.position[0] - s.walls[0].origin, f) + s.particles.torque[0]);
+        const Vec3 expected =
+            -(cross(s.particles.position[0] - s.walls[0].origin, f) + s.particles.torque[0]);
         EXPECT_NEAR(norm(s.walls[0].torque - expected), 0.0, 1e-12 * norm(expected));
     }
 }
