@@ -69,25 +69,6 @@ inline void reset_state_unless(List& L, std::size_t normal_index, std::size_t ro
     if constexpr (Law::has_rolling_state) L.rolling_spring[rolling_index] *= keep;
 }
 
-// EPSD rolling inertia, force-laws.md 6.2.4: I_r = 1.4 (m_i R_i^2)(m_j R_j^2) /
-// (m_i R_i^2 + m_j R_j^2); wall: 1.4 m_i R_i^2.
-inline double epsd_inertia(double m_i, double r_i, double m_j, double r_j) {
-    const double a = m_i * r_i * r_i, b = m_j * r_j * r_j;
-    return 1.4 * a * b / (a + b);
-}
-
-// The law passes with an AVX-512 version (pair_kernel_simd.cpp): Hertz-Mindlin,
-// the linear spring, the hysteretic spring or Rocky's hysteresis, with no or
-// CDT rolling resistance, the Mindlin
-// tangential spring, no cohesion. It gives the same bits as pair_law_pass.
-template <class Law>
-inline constexpr bool kHasSimdLawPass =
-    (Law::normal_law == NormalLaw::HertzMindlin || Law::normal_law == NormalLaw::LinearSpring ||
-     (Law::normal_law == NormalLaw::HystereticSpring && kHystereticLimitIncludesDamping) ||
-     Law::normal_law == NormalLaw::RockyHysteresis) &&
-    (Law::rolling_law == RollingLaw::None || Law::rolling_law == RollingLaw::Cdt) &&
-    Law::tangential_law == TangentialLaw::Mindlin && !Law::cohesive && !Law::adhesive;
-
 // compact_touching's candidate test over the whole blocks of 8 of [lo, hi),
 // AVX-512 (pair_kernel_simd.cpp), for laws acting only in contact: appends
 // to C.touching from `count` (updated) and returns where it stopped. The
@@ -134,10 +115,8 @@ std::uint32_t compact_touching(const KernelContext& ctx, PairContacts& C, std::u
             touch = norm2(x[j] - x[i]) < rsum * rsum;
         }
         touching[count] = k;
-        if constexpr (kHasSimdLawPass<Law>) {
-            C.touching_i[count] = i;
-            C.touching_j[count] = j;
-        }
+        C.touching_i[count] = i;  // the AVX-512 law pass reads them in order
+        C.touching_j[count] = j;
         count += touch;
         C.overlap[k] = 0.0;
         const double keep = touch ? 1.0 : 0.0;
@@ -177,32 +156,11 @@ double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_
     for (std::uint32_t m = m_lo; m < m_hi; ++m) {
         const std::uint32_t k = touching[m];
         const std::uint32_t i = C.i[k], j = C.j[k];
-        const Vec3 d = x[j] - x[i];
-        const double rsum = rad[i] + rad[j];
-        const double dist2 = norm2(d);
-        const double dist = std::sqrt(dist2);
-        const Vec3 n = dist > 0.0 ? (1.0 / dist) * d : Vec3{1, 0, 0};
-        ContactGeometry g;
-        g.normal = n;
-        g.overlap = rsum - dist;
-        g.lever_i = rad[i] - 0.5 * g.overlap;
-        g.lever_j = rad[j] - 0.5 * g.overlap;
-        // v_c = (v_i + w_i x r_ic) - (v_j + w_j x r_jc), r_ic = lever_i n, r_jc = -lever_j n
-        g.contact_velocity =
-            (v[i] + g.lever_i * cross(w[i], n)) - (v[j] - g.lever_j * cross(w[j], n));
-        g.normal_rate_correction = dot(hk[i] - hk[j], n);
-        g.r_eff = rad[i] * rad[j] / rsum;
-        g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
-        g.radius_i = rad[i];
-        g.radius_j = rad[j];
-        g.spin_i = w[i];
-        g.spin_j = w[j];
+        const ContactGeometry g = sphere_pair_geometry<Width1, Law>(
+            x[i], x[j], v[i], v[j], w[i], w[j], hk[i], hk[j], rad[i], rad[j], mass[i], mass[j]);
         const PairParams& pp = params[mat[i] * nmat + mat[j]];
         LinearCoefficients lin{};
         if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = C.lin[k - C.linear_base];
-        if constexpr (Law::has_rolling_state)
-            g.rolling_inertia = epsd_inertia(mass[i], rad[i], mass[j], rad[j]);
-        if constexpr (Law::adhesive) g.mass_min = std::min(mass[i], mass[j]);
         NormalState local_state;
         Vec3 local_rolling;
         const StateRefs st = state_refs<Law>(C, k - C.normal_state_base, k - C.rolling_base,
@@ -221,13 +179,21 @@ double pair_law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t m_
     return ratio;
 }
 
-// Runs the AVX-512 law pass over the whole blocks of 8 of touching[m_lo,
-// m_hi) and returns where it stopped (m_lo + 8 floor((m_hi - m_lo) / 8));
-// `ratio` takes the largest delta / R_min seen. Only for kHasSimdLawPass laws
-// and when simd_kernels_supported().
-template <NormalLaw N, RollingLaw R>
+// The AVX-512 passes of every law (simd_kernels.hpp: the same law source at
+// width 8, the same bits), used where simd_kernels_supported(). The pair
+// pass runs over the whole blocks of 8 of touching[m_lo, m_hi) and returns
+// where it stopped (m_lo + 8 floor((m_hi - m_lo) / 8)); `ratio` takes the
+// largest delta / R_min seen. The wall and mesh batches replace wall_batch
+// and mesh_batch.
+template <class Law>
 std::uint32_t law_pass_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t m_lo,
                               std::uint32_t m_hi, Vec3* force, Vec3* torque, double& ratio);
+template <class Law>
+double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
+                         std::uint32_t end);
+template <class Law>
+double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
+                         std::uint32_t end);
 
 // Audit = true (energy audit on, energy_audit.hpp) also writes each
 // contact's energy terms to the list's `audit` array (sized by the caller);
@@ -238,10 +204,8 @@ RangeResult pair_range(const KernelContext& ctx, PairContacts& C, std::uint32_t 
     const std::uint32_t count = compact_touching<Law, Audit>(ctx, C, lo, hi);
     double ratio = 0.0;
     std::uint32_t m = lo;
-    if constexpr (!Audit && kHasSimdLawPass<Law>)
-        if (ctx.simd)
-            m = law_pass_avx512<Law::normal_law, Law::rolling_law>(ctx, C, lo, count, force, torque,
-                                                                   ratio);
+    if constexpr (!Audit)
+        if (ctx.simd) m = law_pass_avx512<Law>(ctx, C, lo, count, force, torque, ratio);
     ratio = std::max(ratio, pair_law_pass<Law, Audit>(ctx, C, m, count, force, torque));
     return {ratio, count - lo};
 }
@@ -258,8 +222,7 @@ inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32
     ContactGeometry g;
     g.normal = n;
     g.overlap = overlap;
-    g.lever_i = r - 0.5 * overlap;
-    g.lever_j = 0.0;
+    set_sphere_extents(g, r, 0.0);
     const Vec3 contact_point = P.position[p] + g.lever_i * n;
     g.contact_velocity = P.velocity[p] + g.lever_i * cross(P.angular_velocity[p], n) -
                          wall.contact_velocity_at(contact_point, n);
@@ -267,8 +230,6 @@ inline ContactGeometry wall_contact_geometry(const ParticleStore& P, std::uint32
         dot(P.half_kick[p], n);  // the wall's velocity is already that of t + dt
     g.r_eff = r;
     g.m_eff = P.mass[p];
-    g.radius_i = r;
-    g.radius_j = 0.0;
     g.spin_i = P.angular_velocity[p] - wall.angular_velocity_now;
     g.spin_j = Vec3{};
     if constexpr (Law::has_rolling_state) g.rolling_inertia = 1.4 * P.mass[p] * r * r;
@@ -288,12 +249,6 @@ inline double wall_work(const Wall& wall, const Vec3& x, const ContactGeometry& 
                  dot(rolling_torque, wall.angular_velocity_now));
 }
 
-// wall_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
-// the same bits.
-template <NormalLaw N, RollingLaw R>
-double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
-                         std::uint32_t end);
-
 // Particle-wall batch [begin, end), called by every thread of a team (or
 // outside any parallel region). The wall is rigid (R* = R_i, m* = m_i)
 // and moves with its prescribed velocity field.
@@ -303,9 +258,8 @@ double wall_batch_avx512(const KernelContext& ctx, WallContacts& W, std::uint32_
 template <class Law, bool Audit = false>
 double wall_batch(const KernelContext& ctx, WallContacts& W, std::uint32_t begin,
                   std::uint32_t end) {
-    if constexpr (!Audit && kHasSimdLawPass<Law>)
-        if (ctx.simd)
-            return wall_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, W, begin, end);
+    if constexpr (!Audit)
+        if (ctx.simd) return wall_batch_avx512<Law>(ctx, W, begin, end);
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();
@@ -404,12 +358,6 @@ inline MeshGroupContacts<Law> mesh_group_contacts(const MeshContacts& M, std::ui
     return out;
 }
 
-// mesh_batch for the kHasSimdLawPass laws, AVX-512 (pair_kernel_simd.cpp):
-// the same bits.
-template <NormalLaw N, RollingLaw R>
-double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
-                         std::uint32_t end);
-
 // Particle-mesh groups [begin, end): each group finds its contacts among its
 // candidate triangles (counted once, geometry/sphere_mesh.hpp), hands the
 // springs of the previous step's contacts over by normal direction, and runs
@@ -421,9 +369,8 @@ double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_
 template <class Law, bool Audit = false>
 double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin,
                   std::uint32_t end) {
-    if constexpr (!Audit && kHasSimdLawPass<Law>)
-        if (ctx.simd)
-            return mesh_batch_avx512<Law::normal_law, Law::rolling_law>(ctx, M, begin, end);
+    if constexpr (!Audit)
+        if (ctx.simd) return mesh_batch_avx512<Law>(ctx, M, begin, end);
     const ParticleStore& P = ctx.particles;
     const PairParams* params = ctx.table.data();
     const std::size_t nmat = ctx.table.material_count();

@@ -49,13 +49,12 @@ double contact_radius_at_r_eff(const PairParams& p, const ContactGeometry& g,
         return heat_contact_radius(elastic_normal_force<Law>(p, g, lin, state), g.r_eff, p.e_star);
 }
 
-// Geometry the normal slots read (overlap, R*, m*, the radii for Rocky's
-// stiffness; radius_j = 0 marks a wall as in wall_contact_geometry).
+// Geometry the normal slots read (overlap, R*, m*, the sizes for Rocky's
+// stiffness; r_j = 0 marks a wall as in wall_contact_geometry).
 ContactGeometry normal_geometry(double overlap, double r_i, double r_j, double m_i, double m_j) {
     ContactGeometry g{};
     g.overlap = overlap;
-    g.radius_i = r_i;
-    g.radius_j = r_j;
+    set_sphere_extents(g, r_i, r_j);
     g.r_eff = r_j > 0.0 ? r_i * r_j / (r_i + r_j) : r_i;
     g.m_eff = r_j > 0.0 ? m_i * m_j / (m_i + m_j) : m_i;
     return g;
@@ -108,7 +107,7 @@ void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parall
                     a = contact_radius_at_r_eff<Law>(pp, g, lin, state);
                 else
                     a = heat_contact_radius(elastic_normal_force<Law>(pp, g, lin, state),
-                                            heat_pair_radius(Rule, g.radius_i, g.radius_j),
+                                            heat_pair_radius(Rule, P.radius[i], P.radius[j]),
                                             pp.e_star);
                 const double h = conductance_for_radius<M>(k[P.material[i]], k[P.material[j]], a);
                 const double q = h * (T[j] - T[i]);  // Q_12 = h_c (T_2 - T_1), into i (6.6.1)

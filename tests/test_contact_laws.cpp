@@ -49,7 +49,8 @@ TEST(HertzMindlin, WorkedCheck_6_1_8) {
     g.r_eff = R / 2;
     g.m_eff = m / 2;
     g.lever_i = g.lever_j = R - delta / 2;
-    g.radius_i = g.radius_j = R;
+    g.rolling_radius_i = g.rolling_radius_j = R;
+    g.size_i = g.size_j = 2.0 * R;
     Vec3 xi{0, 2.0e-6, 0};  // history after the advance step: evaluate with dt = 0
     const ContactResult r =
         ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 0.0, {}, xi);
@@ -171,7 +172,8 @@ TEST(CdtRolling, EdemStandardTorque) {
     g.r_eff = 2.5e-3;
     g.m_eff = 1e-3;
     g.lever_i = g.lever_j = 5e-3;
-    g.radius_i = g.radius_j = 5e-3;
+    g.rolling_radius_i = g.rolling_radius_j = 5e-3;
+    g.size_i = g.size_j = 1e-2;
     g.spin_i = {0, 0, 10};
     g.spin_j = {0, 3, 0};
     Vec3 xi{};

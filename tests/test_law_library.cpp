@@ -333,7 +333,8 @@ TEST(RvdRolling, WorkedCheck_6_2_3) {
         // F_el = (4/3) E* sqrt(R*) delta^(3/2) = 10 N.
         g.overlap = std::pow(10.0 / ((4.0 / 3.0) * p.e_star * std::sqrt(g.r_eff)), 2.0 / 3.0);
         g.lever_i = g.lever_j = 5e-3;
-        g.radius_i = g.radius_j = 5e-3;
+        g.rolling_radius_i = g.rolling_radius_j = 5e-3;
+        g.size_i = g.size_j = 1e-2;
         g.spin_i = {0, 0, 10};
         Vec3 xi{};
         ContactResult r =
@@ -344,7 +345,8 @@ TEST(RvdRolling, WorkedCheck_6_2_3) {
         // Wall: R* = R_i, spin about n added.
         g.r_eff = 5e-3;
         g.overlap = std::pow(10.0 / ((4.0 / 3.0) * p.e_star * std::sqrt(g.r_eff)), 2.0 / 3.0);
-        g.lever_j = g.radius_j = 0.0;
+        g.lever_j = g.rolling_radius_j = 0.0;
+        g.size_j = g.size_i;
         g.spin_i = {3, 0, 10};
         xi = {};
         r = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Rvd>::apply(p, g, 0.0, {}, xi);

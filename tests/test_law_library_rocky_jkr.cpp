@@ -87,7 +87,8 @@ TEST(RockyTangential, StaticToDynamicSequence_6_14_and_8_14) {
     g.r_eff = 0.25;
     g.m_eff = 1.0;
     g.lever_i = g.lever_j = 0.5;
-    g.radius_i = g.radius_j = 0.5;
+    g.rolling_radius_i = g.rolling_radius_j = 0.5;
+    g.size_i = g.size_j = 1.0;
     Vec3 xi{}, rolling{};
     NormalState st;
     const double dt = 1.0;
@@ -432,7 +433,8 @@ TEST(RockyAdhesion, LinearForceBalance_6_13) {
     geo.m_eff = m;
     geo.mass_min = m;
     geo.lever_i = R;
-    geo.radius_i = R;
+    geo.rolling_radius_i = R;
+    geo.size_i = geo.size_j = 2.0 * R;  // a wall: L_j = L_i
     Vec3 xi{}, rolling{};
     NormalState st;
     const ContactResult r = RockyAdhesionLaw::apply(p, geo, 0.0, {}, xi, st, rolling);

@@ -105,7 +105,6 @@ RandomContacts random_contacts(std::uint32_t n, NormalLaw normal, double rolling
 
 template <class Law>
 void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
-    ASSERT_TRUE(kHasSimdLawPass<Law>);
     RandomContacts scalar = random_contacts(700, Law::normal_law, rolling_friction, seed);
     RandomContacts simd = scalar;
     const std::size_t n = scalar.particles.size();
