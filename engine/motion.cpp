@@ -206,6 +206,44 @@ Vec3 MotionTerm::displacement_rate_at(double tau) const {
     }
 }
 
+double MotionTerm::peak_angular_speed() const {
+    const double duration = stop_ - start_;
+    if (!is_rotation() || !(duration > 0.0)) return 0.0;
+    if (kind_ != Kind::TabulatedRotation) {
+        // Rotation: the constant rate; angular oscillation: the rate at cos = 1.
+        return kind_ == Kind::Rotation ? std::fabs(rate_) : std::fabs(rate_ * kTwoPi * frequency_);
+    }
+    // Piecewise linear in tau (constant outside the table): the extremes are
+    // at the window's ends or at a node inside it. angular_speed_at(infinity)
+    // is the last tabulated speed, held.
+    double peak = std::max(std::fabs(angular_speed_at(0.0)), std::fabs(angular_speed_at(duration)));
+    for (const double node : times_)
+        if (node > 0.0 && node < duration) peak = std::max(peak, std::fabs(angular_speed_at(node)));
+    return peak;
+}
+
+double MotionTerm::peak_translation_speed() const {
+    const double duration = stop_ - start_;
+    if (is_rotation() || !(duration > 0.0)) return 0.0;
+    switch (kind_) {
+        case Kind::Translation:
+            return norm(vector_);
+        case Kind::Oscillation:
+            return std::fabs(rate_ * kTwoPi * frequency_);
+        case Kind::Waypoints: {
+            // The slope of segment i, [times_[i], times_[i+1]), is the rate
+            // at its first node; a segment counts when it overlaps [0, duration).
+            double peak = 0.0;
+            for (std::size_t i = 0; i + 1 < times_.size(); ++i)
+                if (times_[i + 1] > 0.0 && times_[i] < duration)
+                    peak = std::max(peak, norm(displacement_rate_at(times_[i])));
+            return peak;
+        }
+        default:
+            return 0.0;
+    }
+}
+
 MotionTerm::Map MotionTerm::map_at(double t) const {
     const bool running = t >= start_ && t < stop_;
     const double tau = std::clamp(t, start_, stop_) - start_;

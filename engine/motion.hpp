@@ -106,6 +106,26 @@ class MotionTerm {
     Kind kind() const { return kind_; }
     double start() const { return start_; }
     double stop() const { return stop_; }
+    // True for Rotation, TabulatedRotation and AngularOscillation.
+    bool is_rotation() const;
+    // The point on the rotation axis (m); zero for the translation kinds.
+    const Vec3& point() const { return point_; }
+
+    // Peak rates over the active window 0 <= tau < stop - start (outside it
+    // the term has no velocity; an empty window gives 0), for sizing the
+    // time step. They bound |angular_speed_at(tau)| (rad/s, 0 for the
+    // translation kinds) and |displacement_rate_at(tau)| (m/s, 0 for the
+    // rotation kinds) and are evaluated from those same functions:
+    //   rotation |omega|; translation |v|;
+    //   speed table: the largest |omega| at the window's two ends and at the
+    //     table nodes inside it (omega is linear between nodes, held outside);
+    //   angular oscillation and oscillation: 2 pi f |A|, the amplitude of the
+    //     rate of A sin(2 pi f tau + phi) (reached in any window of half a
+    //     period or more; shorter windows keep it as an upper bound);
+    //   waypoints: the largest segment slope |d_{i+1} - d_i| / (t_{i+1} - t_i)
+    //     among the segments the window overlaps.
+    double peak_angular_speed() const;
+    double peak_translation_speed() const;
 
     // The term's rigid map at time t: y -> point + rotation (y - point) + shift,
     // and its velocity field u(y) = shift_velocity + angular_velocity x (y - point - shift).
@@ -127,7 +147,6 @@ class MotionTerm {
 
   private:
     MotionTerm() = default;
-    bool is_rotation() const;
 
     Kind kind_ = Kind::Translation;
     Vec3 vector_{};           // velocity, unit axis or unit direction

@@ -11,7 +11,11 @@
 //   it, a rotation after a translation orbits, rotations compose R2 R1;
 // - the displacement bound is >= the displacement of random material points
 //   of random composite motions, and equals it (1e-12) for the extreme point
-//   of a pure rotation.
+//   of a pure rotation;
+// - the peak rates (MotionTerm::peak_angular_speed, peak_translation_speed)
+//   equal their closed forms (|omega|, 2 pi f A, the largest table value or
+//   segment slope inside the window) to 1e-12 relative, and no rate sampled
+//   in the window exceeds them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -374,6 +378,72 @@ TEST_F(MotionTest, DisplacementBoundIsExactForTheFarthestPointOfARotation) {
         g_worst = std::max(g_worst, m.displacement_bound(0.0, t1, reach) - chord);
     }
     EXPECT_EQ(Motion(Vec3{}).displacement_bound(0.0, 1.0, 1.0), 0.0);
+}
+
+// The largest |rate| sampled on [0, stop - start) of a term, by its own
+// evaluation functions: no sample may exceed the term's peak.
+double sampled_peak(const MotionTerm& term, double horizon) {
+    const double duration = std::min(term.stop() - term.start(), horizon);
+    double peak = 0.0;
+    for (int i = 0; i < 4000; ++i) {
+        const double tau = duration * i / 4000.0;
+        peak = std::max(
+            {peak, std::fabs(term.angular_speed_at(tau)), norm(term.displacement_rate_at(tau))});
+    }
+    return peak;
+}
+
+TEST_F(MotionTest, PeakRatesAreTheClosedFormsOverTheWindow) {
+    struct Case {
+        const char* what;
+        MotionTerm term;
+        double angular, translation;  // closed forms
+    };
+    const Vec3 axis{0, 1, 0}, point{0.1, 0, 0};
+    const double amp = 0.3, f = 7.0;
+    const std::vector<Case> cases{
+        {"rotation", MotionTerm::rotation(axis, point, -4.0), 4.0, 0.0},
+        {"rotation, window", MotionTerm::rotation(axis, point, 4.0).active_between(1.0, 1.5), 4.0,
+         0.0},
+        // Held at the last value (-5) after the table.
+        {"speed table",
+         MotionTerm::tabulated_rotation(axis, point, {0.0, 1.0, 2.0}, {1.0, 3.0, -5.0}), 5.0, 0.0},
+        // Window [0, 1.5): the node at 1 (3 rad/s) and the end, 3 + (-8)(0.5) = -1.
+        {"speed table, window",
+         MotionTerm::tabulated_rotation(axis, point, {0.0, 1.0, 2.0}, {1.0, 3.0, -5.0})
+             .active_between(2.0, 3.5),
+         3.0, 0.0},
+        // Window [0, 0.5): 1 + 2 (0.5) = 2 at its end, the node at 1 outside.
+        {"speed table, short window",
+         MotionTerm::tabulated_rotation(axis, point, {0.0, 1.0, 2.0}, {1.0, 3.0, -5.0})
+             .active_between(0.0, 0.5),
+         2.0, 0.0},
+        {"angular oscillation", MotionTerm::angular_oscillation(axis, point, amp, f, 0.4),
+         2.0 * kPi * f * amp, 0.0},
+        {"translation", MotionTerm::translation({3.0, 0.0, 4.0}), 0.0, 5.0},
+        {"oscillation", MotionTerm::oscillation({0, 0, 2}, amp, f, 1.1), 0.0, 2.0 * kPi * f * amp},
+        // Segment slopes 2, 6, 0.5: the steepest inside [0, stop - start) counts.
+        {"waypoints",
+         MotionTerm::waypoints({0.0, 0.125, 0.25, 0.75},
+                               {{0, 0, 0}, {0.25, 0, 0}, {0.25, 0, 0.75}, {0.25, 0, 1.0}}),
+         0.0, 6.0},
+        {"waypoints, window before the steep segment",
+         MotionTerm::waypoints({0.0, 0.125, 0.25, 0.75},
+                               {{0, 0, 0}, {0.25, 0, 0}, {0.25, 0, 0.75}, {0.25, 0, 1.0}})
+             .active_between(0.0, 0.125),
+         0.0, 2.0},
+        {"empty window", MotionTerm::rotation(axis, point, 4.0).active_between(1.0, 1.0), 0.0, 0.0},
+    };
+    for (const Case& c : cases) {
+        EXPECT_NEAR(c.term.peak_angular_speed(), c.angular, 1e-12 * c.angular) << c.what;
+        EXPECT_NEAR(c.term.peak_translation_speed(), c.translation, 1e-12 * c.translation)
+            << c.what;
+        const double peak = c.term.peak_angular_speed() + c.term.peak_translation_speed();
+        if (c.term.stop() > c.term.start()) {
+            EXPECT_LE(sampled_peak(c.term, 3.0), peak * (1.0 + 1e-12)) << c.what;
+        }
+        g_worst = std::max(g_worst, std::fabs(peak - c.angular - c.translation));
+    }
 }
 
 }  // namespace
