@@ -80,34 +80,6 @@ Request placement_request(const ParticleSourceDef& s, std::uint16_t material) {
     return req;
 }
 
-// Largest speed a particle is likely to hit something with: free fall over
-// the domain height, wall surface speeds, initial and stream velocities.
-double estimate_impact_speed(const Scene& scene) {
-    if (scene.characteristic_velocity) return *scene.characteristic_velocity;
-    const Vec3 span = scene.domain_max - scene.domain_min;
-    const double g = norm(scene.gravity);
-    double height = 0.0;
-    if (g > 0.0) {
-        const Vec3 down = (1.0 / g) * scene.gravity;
-        height =
-            std::fabs(span.x * down.x) + std::fabs(span.y * down.y) + std::fabs(span.z * down.z);
-    }
-    double v = std::sqrt(2.0 * g * height);
-    for (const WallDef& w : scene.walls) {
-        double reach = 0.0;
-        if (w.kind == WallKind::Cylinder)
-            reach = std::hypot(w.radius, 0.5 * w.length) + norm(w.center - w.motion.rotation_point);
-        if (w.kind == WallKind::Box)
-            reach =
-                0.5 * norm(w.max - w.min) + norm(0.5 * (w.min + w.max) - w.motion.rotation_point);
-        if (w.kind == WallKind::Plane || w.kind == WallKind::Mesh) reach = norm(span);
-        v = std::max(v, norm(w.motion.velocity) + std::fabs(w.motion.rotation_speed) * reach);
-    }
-    for (const ParticleSourceDef& s : scene.particles)
-        v = std::max(v, norm(s.velocity) + std::sqrt(2.0 * g * height));
-    return std::max(v, 0.1);
-}
-
 // The general motion of a wall, its terms in the order scene_def.hpp states.
 Motion to_engine(const MotionDef& m, const Vec3& reference) {
     Motion motion(reference);
@@ -130,6 +102,83 @@ Motion to_engine(const MotionDef& m, const Vec3& reference) {
     }
     if (!m.path_times.empty()) add(MotionTerm::waypoints(m.path_times, m.path_displacements));
     return motion;
+}
+
+// Farthest distance (m) from `point` of the wall material a particle can
+// touch: the bounding sphere of a box or cylinder about its centre plus the
+// centre's offset from the point; the domain diagonal for a plane or mesh.
+double material_reach(const WallDef& w, const Vec3& point, const Vec3& span) {
+    switch (w.kind) {
+        case WallKind::Cylinder:
+            return std::hypot(w.radius, 0.5 * w.length) + norm(w.center - point);
+        case WallKind::Box:
+            return 0.5 * norm(w.max - w.min) + norm(0.5 * (w.min + w.max) - point);
+        case WallKind::Plane:
+        case WallKind::Mesh:
+            break;
+    }
+    return norm(span);
+}
+
+// Peak speed (m/s) of the wall's surface. The prescribed motion is the
+// engine Motion the wall will run (to_engine, every kind and the start/stop
+// window); by the velocity rule of motion.hpp, |dy_k/dt| <= |u_k(y_k)| +
+// |dy_{k-1}/dt|, a point's speed is at most the sum over the terms of each
+// term's peak translation speed plus its peak angular speed times the
+// point's distance from that term's own rotation point (MotionTerm::
+// peak_translation_speed, peak_angular_speed). to_engine lists the
+// rotations first, so no translation moves material away from a rotation
+// point; a rotation about a point p_k after others about p_1 .. p_{k-1}
+// sees the material within reach(p_1) + |p_2 - p_1| + ... + |p_k - p_{k-1}|
+// of p_k (each rotation keeps distances to its own point). On top of it:
+// the conveyor's surface velocity and a dynamic body's initial velocity
+// (Bullet changes it later: give time.characteristic_velocity when forces
+// drive the body faster).
+double wall_surface_speed(const WallDef& w, const Vec3& span) {
+    double v = 0.0;
+    const Motion motion = to_engine(w.motion, Vec3{});  // the peaks do not depend on the reference
+    const Vec3* first_point = nullptr;
+    const Vec3* last_point = nullptr;
+    double carried = 0.0;  // m, the sum of |p_j - p_{j-1}| so far
+    for (const MotionTerm& term : motion.terms()) {
+        v += term.peak_translation_speed();
+        if (!term.is_rotation()) continue;
+        if (!first_point) first_point = &term.point();
+        if (last_point) carried += norm(term.point() - *last_point);
+        last_point = &term.point();
+        const double reach = first_point == last_point
+                                 ? material_reach(w, term.point(), span)
+                                 : material_reach(w, *first_point, span) + carried;
+        v += term.peak_angular_speed() * reach;
+    }
+    v += norm(w.conveyor_velocity);
+    if (w.body && w.body->kind == BodyKindDef::Dynamic) {
+        // The body spins about its centre of mass, the wall origin: a box's
+        // or cylinder's centre (a plane's or mesh's reach needs no point).
+        const Vec3 centre = w.kind == WallKind::Box ? 0.5 * (w.min + w.max) : w.center;
+        v += norm(w.body->velocity) +
+             norm(w.body->angular_velocity) * material_reach(w, centre, span);
+    }
+    return v;
+}
+
+// Largest speed a particle is likely to hit something with: free fall over
+// the domain height, wall surface speeds, initial and stream velocities.
+double estimate_impact_speed(const Scene& scene) {
+    if (scene.characteristic_velocity) return *scene.characteristic_velocity;
+    const Vec3 span = scene.domain_max - scene.domain_min;
+    const double g = norm(scene.gravity);
+    double height = 0.0;
+    if (g > 0.0) {
+        const Vec3 down = (1.0 / g) * scene.gravity;
+        height =
+            std::fabs(span.x * down.x) + std::fabs(span.y * down.y) + std::fabs(span.z * down.z);
+    }
+    double v = std::sqrt(2.0 * g * height);
+    for (const WallDef& w : scene.walls) v = std::max(v, wall_surface_speed(w, span));
+    for (const ParticleSourceDef& s : scene.particles)
+        v = std::max(v, norm(s.velocity) + std::sqrt(2.0 * g * height));
+    return std::max(v, 0.1);
 }
 
 // A mesh wall: the file read with its placement, re-centred so that its body
@@ -408,6 +457,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim,
     // pair that can meet is defined); they get neutral values.
     std::vector<InteractionDef> defs(nm * nm);
     std::vector<char> defined(nm * nm, 0);
+    const double impact_speed = estimate_impact_speed(scene);
     for (const InteractionDefScene& d : scene.interactions) {
         InteractionDef def;
         switch (d.law) {
@@ -434,8 +484,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim,
                       : d.rolling_model == RollingKind::Epsd ? RollingLaw::Epsd
                                                              : RollingLaw::Cdt;
         if (d.rolling_damping) def.rolling_damping = *d.rolling_damping;
-        def.characteristic_velocity =
-            d.characteristic_velocity.value_or(estimate_impact_speed(scene));
+        def.characteristic_velocity = d.characteristic_velocity.value_or(impact_speed);
         def.yield_strength = d.yield_strength.value_or(0.0);
         if (d.damping_factor) def.damping_factor = *d.damping_factor;
         if (d.tangential_stiffness_factor)
@@ -701,8 +750,8 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim,
     for (const SpeciesExtent& e : species) r_min = std::min(r_min, e.min_radius);
     system.neighbor.skin = scene.skin.value_or(0.5 * r_min);
 
-    built.estimate = estimate_time_step(system.materials, system.table, species, wall_materials,
-                                        estimate_impact_speed(scene));
+    built.estimate =
+        estimate_time_step(system.materials, system.table, species, wall_materials, impact_speed);
     if (system.bonds.enabled()) {
         // A bond is a spring too: its half period (bonds.hpp bond_period, the
         // smallest species sphere) counts like a contact time in the rules of
