@@ -48,12 +48,12 @@ struct ContactGeometryT {
     Vec offset_j{};
     Real rolling_radius_i{};  // CDT's lever R_i of the rolling torque (sphere: its radius)
     Real rolling_radius_j{};  // ... of j (0 for walls)
-    Real size_i{};  // Rocky's particle size L_i (6.12; sphere: its diameter)
-    Real size_j{};  // ... of j (a wall: L_i)
-    Vec spin_i{};   // angular velocity used by the rolling torque on i
-    Vec spin_j{};   // ... on j
-    Real rolling_inertia{};  // I_r of EPSD (6.2.4); set only for EPSD laws
-    Real mass_min{};         // min(m_i, m_j) (wall: m_i); set only for Rocky adhesion (6.13)
+    Real size_i{};            // Rocky's particle size L_i (6.12; sphere: its diameter)
+    Real size_j{};            // ... of j (a wall: L_i)
+    Vec spin_i{};             // angular velocity used by the rolling torque on i
+    Vec spin_j{};             // ... on j
+    Real rolling_inertia{};   // I_r of EPSD (6.2.4); set only for EPSD laws
+    Real mass_min{};          // min(m_i, m_j) (wall: m_i); set only for Rocky adhesion (6.13)
     // dot(dv_i - dv_j, n) with dv the bodies' opening half kick: the
     // contact velocity is that of the half step t + dt/2, and this term
     // moves its normal part to t + dt, where the dashpot force acts
@@ -77,9 +77,9 @@ struct NormalStateT {
 // What a law returns for one contact.
 template <class L>
 struct ContactResultT {
-    typename L::Vec force_i{};   // total force on i; j (or the wall) receives -force_i
-    typename L::Vec torque_i{};  // torque on i about its centre
-    typename L::Vec torque_j{};  // torque on j about its centre
+    typename L::Vec force_i{};        // total force on i; j (or the wall) receives -force_i
+    typename L::Vec torque_i{};       // torque on i about its centre
+    typename L::Vec torque_j{};       // torque on j about its centre
     typename L::Real normal_force{};  // F_n (> 0 repulsive), including damping
 };
 
@@ -200,8 +200,7 @@ template <>
 struct NormalSlot<NormalLaw::HystereticSpring> {
     template <class L, class Par>
     static inline NormalStiffnessT<L> eval(const Par& p, const ContactGeometryT<L>& g,
-                                           const LinearCoefficientsT<L>&,
-                                           NormalStateT<L>& state) {
+                                           const LinearCoefficientsT<L>&, NormalStateT<L>& state) {
         using Real = typename L::Real;
         const Real delta = g.overlap;
         const Real k2_ratio = param(p, &PairParams::hyst_k2_ratio);
@@ -211,9 +210,11 @@ struct NormalSlot<NormalLaw::HystereticSpring> {
         const auto loading = L::less(k1 * delta, k2 * (delta - delta0));
         const auto unloading = L::both(L::negate(loading), L::greater(delta, delta0));
         const Real zero = L::splat(0.0);
-        const Real f_el = L::select(loading, k1 * delta, L::select(unloading, k2 * (delta - delta0), zero));
+        const Real f_el =
+            L::select(loading, k1 * delta, L::select(unloading, k2 * (delta - delta0), zero));
         const Real k = L::select(loading, k1, L::select(unloading, k2, zero));
-        delta0 = L::select(loading, delta * (1.0 - 1.0 / k2_ratio), L::select(unloading, delta0, delta));
+        delta0 =
+            L::select(loading, delta * (1.0 - 1.0 / k2_ratio), L::select(unloading, delta0, delta));
         const Real k_t = param(p, &PairParams::hyst_tangential_factor) * k1;
         return {f_el, param(p, &PairParams::hyst_damping) * L::sqrt(g.m_eff * k), k_t,
                 param(p, &PairParams::linear_damping) * L::sqrt(g.m_eff * k_t)};
@@ -234,8 +235,7 @@ template <>
 struct NormalSlot<NormalLaw::RockyHysteresis> {
     template <class L, class Par>
     static inline NormalStiffnessT<L> eval(const Par& p, const ContactGeometryT<L>& g,
-                                           const LinearCoefficientsT<L>&,
-                                           NormalStateT<L>& state) {
+                                           const LinearCoefficientsT<L>&, NormalStateT<L>& state) {
         using Real = typename L::Real;
         const Real k_nl = rocky_stiffness(p, g);
         const Real s = g.overlap;
@@ -272,7 +272,8 @@ struct NormalSlot<NormalLaw::Jkr> {
         const Real a_h = L::sqrt(g.r_eff * L::max(g.overlap, L::splat(0.0)));
         const Real c_n = param(p, &PairParams::hm_damping) * L::sqrt(2.0 * e_star * a_h * g.m_eff);
         const Real repulsive = (4.0 * e_star / (3.0 * g.r_eff)) * a * a * a;
-        return {jkr_force_lanes<L>(gamma, e_star, g.r_eff, a), c_n, 8.0 * param(p, &PairParams::g_star) * a_h,
+        return {jkr_force_lanes<L>(gamma, e_star, g.r_eff, a), c_n,
+                8.0 * param(p, &PairParams::g_star) * a_h,
                 c_n * param(p, &PairParams::hm_stiffness_ratio_sqrt), repulsive};
     }
 };
@@ -301,14 +302,15 @@ inline void rotate_onto_plane(typename L::Vec& v, const typename L::Vec& n) {
     v = L::select(rescale, L::sqrt(old2 / new2) * v, v);
 }
 
-template <NormalLaw N, RollingLaw R, bool Cohesive = false, TangentialLaw T = TangentialLaw::Mindlin,
-          bool Adhesive = false>
+template <NormalLaw N, RollingLaw R, bool Cohesive = false,
+          TangentialLaw T = TangentialLaw::Mindlin, bool Adhesive = false>
 struct ContactLaw {
     static constexpr NormalLaw normal_law = N;
     static constexpr RollingLaw rolling_law = R;
     static constexpr TangentialLaw tangential_law = T;
     static constexpr bool cohesive = Cohesive;
-    static constexpr bool adhesive = Adhesive;  // Rocky adhesion (6.13), with the Rocky normal law only
+    static constexpr bool adhesive =
+        Adhesive;  // Rocky adhesion (6.13), with the Rocky normal law only
     static_assert(!Adhesive || N == NormalLaw::RockyHysteresis);
     static_assert(T == TangentialLaw::Mindlin || N == NormalLaw::RockyHysteresis);
     static constexpr bool has_normal_state =
@@ -431,15 +433,16 @@ struct ContactLaw {
             // differ by O(turn^2) per step. The stored spring is made
             // consistent with the capped force.
             f_t = (-s.tangent_stiffness) * xi;
-            const Real f_dyn =
-                param(p, &PairParams::dynamic_friction) * L::positive_part(f_ref);
+            const Real f_dyn = param(p, &PairParams::dynamic_friction) * L::positive_part(f_ref);
             Real& sliding = state.c;  // the sliding flag
             const Real ft2 = dot(f_t, f_t);
-            const Mask cap = L::select_mask(L::equal(sliding, zero), L::greater(ft2, f_limit * f_limit),
-                                            L::negate(L::less(ft2, f_dyn * f_dyn)));
+            const Mask cap =
+                L::select_mask(L::equal(sliding, zero), L::greater(ft2, f_limit * f_limit),
+                               L::negate(L::less(ft2, f_dyn * f_dyn)));
             sliding = L::select(cap, L::splat(1.0), zero);
             if (L::any(cap)) {
-                const Vec capped = L::select(L::greater(ft2, zero), f_dyn / L::sqrt(ft2), zero) * f_t;
+                const Vec capped =
+                    L::select(L::greater(ft2, zero), f_dyn / L::sqrt(ft2), zero) * f_t;
                 f_t = L::select(cap, capped, f_t);
                 xi = L::select(cap, (-1.0 / s.tangent_stiffness) * f_t, xi);
             }
@@ -541,7 +544,8 @@ struct ContactLaw {
             rolling_spring = rolling_spring + (k_r * dt) * w_rt;
             const Real mk2 = dot(rolling_spring, rolling_spring);
             const Mask capped = L::greater(mk2, m_max * m_max);
-            rolling_spring = L::select(capped, (m_max / L::sqrt(mk2)) * rolling_spring, rolling_spring);
+            rolling_spring =
+                L::select(capped, (m_max / L::sqrt(mk2)) * rolling_spring, rolling_spring);
             const Vec m_d = L::select(
                 capped, Vec{},
                 (param(p, &PairParams::rolling_damping) * 2.0 * L::sqrt(g.rolling_inertia * k_r)) *
@@ -554,8 +558,7 @@ struct ContactLaw {
                 // when the limit caps the spring (as Coulomb's, 6.1.4) the
                 // spring's work M_k . w dt beyond its energy change at this k_r.
                 const double inv_k = k_r > 0.0 ? 1.0 / k_r : 0.0;
-                const double change =
-                    0.5 * inv_k * (norm2(rolling_spring) - norm2(m_old));
+                const double change = 0.5 * inv_k * (norm2(rolling_spring) - norm2(m_old));
                 audit->rolling =
                     dt * dot(m_d, w_rt) + (capped ? dt * dot(rolling_spring, w_rt) - change : 0.0);
                 audit->spring = 0.5 * inv_k * norm2(rolling_spring);
@@ -669,8 +672,7 @@ inline ContactGeometryT<L> sphere_pair_geometry(
     g.lever_i = r_i - 0.5 * g.overlap;
     g.lever_j = r_j - 0.5 * g.overlap;
     // v_c = (v_i + w_i x r_ic) - (v_j + w_j x r_jc), r_ic = lever_i n, r_jc = -lever_j n
-    g.contact_velocity =
-        (v_i + g.lever_i * cross(w_i, n)) - (v_j - g.lever_j * cross(w_j, n));
+    g.contact_velocity = (v_i + g.lever_i * cross(w_i, n)) - (v_j - g.lever_j * cross(w_j, n));
     g.normal_rate_correction = dot(hk_i - hk_j, n);
     g.r_eff = r_i * r_j / rsum;
     g.m_eff = m_i * m_j / (m_i + m_j);

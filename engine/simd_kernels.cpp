@@ -19,10 +19,10 @@ bool simd_kernels_supported() {
 namespace grist {
 
 using avx512::D8;
-using avx512::V8;
-using avx512::Width8;
 using avx512::gather;
 using avx512::load_lanes;
+using avx512::V8;
+using avx512::Width8;
 
 // The candidate test of compact_touching for laws that act only in contact,
 // eight candidates at a time: the same tests, the same order of the

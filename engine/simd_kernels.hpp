@@ -127,7 +127,9 @@ struct Width8 {
             _mm512_and_si512(_mm512_castpd_si512(x.v),
                              _mm512_set1_epi64(static_cast<long long>(0x7fffffffffffffffULL))))};
     }
-    GRIST_AVX512 static D8 select(Mask m, D8 a, D8 b) { return {_mm512_mask_blend_pd(m, b.v, a.v)}; }
+    GRIST_AVX512 static D8 select(Mask m, D8 a, D8 b) {
+        return {_mm512_mask_blend_pd(m, b.v, a.v)};
+    }
     GRIST_AVX512 static V8 select(Mask m, const V8& a, const V8& b) {
         return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
     }
@@ -308,7 +310,8 @@ struct SpilledState {
 template <class Law>
 GRIST_AVX512 SpilledState<Law> spill_state(const NormalStateT<Width8>& state, const V8& rolling) {
     SpilledState<Law> s;
-    if constexpr (Law::has_normal_state) s.a = spill(state.a), s.b = spill(state.b), s.c = spill(state.c);
+    if constexpr (Law::has_normal_state)
+        s.a = spill(state.a), s.b = spill(state.b), s.c = spill(state.c);
     if constexpr (Law::has_rolling_state) s.rolling = spill(rolling);
     return s;
 }
@@ -370,11 +373,10 @@ std::uint32_t law_pass(const KernelContext& ctx, PairContacts& C, std::uint32_t 
             torque[lj[L]] += t_j[L];
             xi_all[lk[L]] = xi_out[L];
             C.overlap[lk[L]] = overlap.lane[L];
-            store_state<Law>(state, L,
-                             Law::has_normal_state ? &C.normal_state[lk[L] - C.normal_state_base]
-                                                   : nullptr,
-                             Law::has_rolling_state ? &C.rolling_spring[lk[L] - C.rolling_base]
-                                                    : nullptr);
+            store_state<Law>(
+                state, L,
+                Law::has_normal_state ? &C.normal_state[lk[L] - C.normal_state_base] : nullptr,
+                Law::has_rolling_state ? &C.rolling_spring[lk[L] - C.rolling_base] : nullptr);
         }
     }
     ratio = std::max(ratio, largest_lane(ratio8));
@@ -419,8 +421,8 @@ template <class T>
 GRIST_AVX512 D8 row_lanes(const T* rows, const double* field) {
     constexpr int kStride = static_cast<int>(sizeof(T) / sizeof(double));
     static_assert(sizeof(T) % sizeof(double) == 0);
-    const __m256i index = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
-                                             _mm256_set1_epi32(kStride));
+    const __m256i index =
+        _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(kStride));
     (void)rows;
     return gather(field, index);
 }
@@ -614,8 +616,7 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
             for (int s = count; s < kMeshSlots; ++s) {
                 M.xi[s0 + s] = Vec3{};
                 M.overlap[s0 + s] = 0.0;
-                if constexpr (Law::has_normal_state)
-                    M.normal_state[ns0 + s] = grist::NormalState{};
+                if constexpr (Law::has_normal_state) M.normal_state[ns0 + s] = grist::NormalState{};
                 if constexpr (Law::has_rolling_state) M.rolling_spring[rs0 + s] = Vec3{};
             }
             M.live[grp] = static_cast<std::uint8_t>(count);
@@ -637,14 +638,13 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
                 M.slot_force[slot] = b.force[L];
                 M.slot_torque[slot] = b.torque[L];
                 M.xi[slot] = b.xi[L];
-                store_state<Law>(
-                    b.state, L,
-                    Law::has_normal_state
-                        ? &M.normal_state[(grp - M.normal_state_base) * kMeshSlots + s]
-                        : nullptr,
-                    Law::has_rolling_state
-                        ? &M.rolling_spring[(grp - M.rolling_base) * kMeshSlots + s]
-                        : nullptr);
+                store_state<Law>(b.state, L,
+                                 Law::has_normal_state
+                                     ? &M.normal_state[(grp - M.normal_state_base) * kMeshSlots + s]
+                                     : nullptr,
+                                 Law::has_rolling_state
+                                     ? &M.rolling_spring[(grp - M.rolling_base) * kMeshSlots + s]
+                                     : nullptr);
             }
         }
         ratio = std::max(ratio, largest_lane(ratio8));
@@ -690,11 +690,11 @@ double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_
 }  // namespace grist
 
 // Instantiates the three AVX-512 passes of law K of kLawSpecs.
-#define GRIST_SIMD_KERNELS(K)                                                                   \
-    template std::uint32_t grist::law_pass_avx512<grist::LawOf<K>>(                             \
-        const grist::KernelContext&, grist::PairContacts&, std::uint32_t, std::uint32_t,        \
-        grist::Vec3*, grist::Vec3*, double&);                                                   \
-    template double grist::wall_batch_avx512<grist::LawOf<K>>(                                  \
-        const grist::KernelContext&, grist::WallContacts&, std::uint32_t, std::uint32_t);       \
-    template double grist::mesh_batch_avx512<grist::LawOf<K>>(                                  \
+#define GRIST_SIMD_KERNELS(K)                                                             \
+    template std::uint32_t grist::law_pass_avx512<grist::LawOf<K>>(                       \
+        const grist::KernelContext&, grist::PairContacts&, std::uint32_t, std::uint32_t,  \
+        grist::Vec3*, grist::Vec3*, double&);                                             \
+    template double grist::wall_batch_avx512<grist::LawOf<K>>(                            \
+        const grist::KernelContext&, grist::WallContacts&, std::uint32_t, std::uint32_t); \
+    template double grist::mesh_batch_avx512<grist::LawOf<K>>(                            \
         const grist::KernelContext&, grist::MeshContacts&, std::uint32_t, std::uint32_t);
