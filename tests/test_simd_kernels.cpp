@@ -1,5 +1,6 @@
-// The AVX-512 pair kernels (engine/pair_kernel_simd.cpp) against the scalar
-// ones: the same forces, torques, history, overlaps and touching list, to
+// The AVX-512 kernels (engine/simd_kernels.hpp: the laws of
+// contact_law_body.hpp at width 8) against the scalar ones, for every law of
+// kLawSpecs: the same forces, torques, history, overlaps and touching list, to
 // the last bit (tolerance 0), on random contact sets built to reach every
 // branch the scalar law takes (sliding and sticking, history off the tangent
 // plane by a little and by a lot, empty history, coincident centres, two
@@ -33,8 +34,25 @@ struct RandomContacts {
 
 // n particles of two materials scattered so that about half the candidate
 // pairs touch; every pair within reach is a candidate.
-RandomContacts random_contacts(std::uint32_t n, NormalLaw normal, double rolling_friction,
-                               unsigned seed) {
+// The scene keys that select law spec (kLawSpecs) on top of `base`: its
+// normal law, rolling model, cohesion, Rocky tangential law and adhesion,
+// JKR's surface energy (values in the ranges the catalogue uses).
+InteractionDef def_for_law(const LawSpec& spec, InteractionDef base) {
+    base.normal = spec.normal;
+    base.rolling = spec.rolling == RollingLaw::None ? RollingLaw::Cdt : spec.rolling;
+    base.rolling_friction = spec.rolling == RollingLaw::None ? 0.0 : 0.05;
+    base.cohesion_energy_density = spec.cohesive ? 2e5 : 0.0;
+    base.tangential = spec.tangential;
+    base.dynamic_friction = spec.tangential == TangentialLaw::RockySliding ? 0.2 : -1.0;
+    base.adhesion = spec.adhesive ? RockyAdhesion::Linear : RockyAdhesion::None;
+    base.adhesion_distance = spec.adhesive ? 5e-5 : 0.0;
+    base.adhesion_stiffness_ratio = spec.adhesive ? 0.1 : 0.0;
+    base.surface_energy = spec.normal == NormalLaw::Jkr ? 0.5 : 0.0;
+    return base;
+}
+
+RandomContacts random_contacts(std::uint32_t n, const LawSpec& spec, unsigned seed) {
+    const NormalLaw normal = spec.normal;
     RandomContacts rc;
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -42,8 +60,7 @@ RandomContacts random_contacts(std::uint32_t n, NormalLaw normal, double rolling
     InteractionDef d;
     d.restitution = 0.4;
     d.friction = 0.3;
-    d.rolling_friction = rolling_friction;
-    d.normal = normal;
+    d = def_for_law(spec, d);
     std::vector<InteractionDef> defs(4, d);
     defs[1].friction = defs[2].friction = 0.6;  // a-b pairs differ from a-a and b-b
     rc.table = InteractionTable(mats, defs);
@@ -88,12 +105,19 @@ RandomContacts random_contacts(std::uint32_t n, NormalLaw normal, double rolling
     // and reloading ones.
     const std::vector<double> delta0s{0.0, 2e-5, 1e-4, 1e-3};
     const std::vector<double> forces{0.0, 1e-3, 1e-2, 0.1}, overlaps{0.0, 1e-5, 1e-4};
+    // Rocky's sliding flag: sticking and sliding contacts. EPSD: rolling
+    // springs from none to beyond the limit, off the tangent plane.
     for (std::size_t k = 0; k < C.size(); ++k) {
         if (normal == NormalLaw::HystereticSpring)
             C.normal_state.push_back(NormalState{delta0s[k % 4] * (1.0 + u(rng)), 0.0, 0.0});
         if (normal == NormalLaw::RockyHysteresis)
-            C.normal_state.push_back(
-                NormalState{forces[k % 4] * (1.0 + u(rng)), overlaps[k % 3] * (1.0 + u(rng)), 0.0});
+            C.normal_state.push_back(NormalState{forces[k % 4] * (1.0 + u(rng)),
+                                                 overlaps[k % 3] * (1.0 + u(rng)),
+                                                 static_cast<double>(k % 2)});
+        if (spec.rolling == RollingLaw::Epsd) {
+            const double size = std::vector<double>{0.0, 1e-9, 1e-7, 1e-5}[k % 4];
+            C.rolling_spring.push_back(size * Vec3{u(rng), u(rng), u(rng)});
+        }
     }
     C.overlap.assign(C.size(), 0.0);
     C.touching.assign(C.size(), 0);
@@ -104,8 +128,8 @@ RandomContacts random_contacts(std::uint32_t n, NormalLaw normal, double rolling
 }
 
 template <class Law>
-void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
-    RandomContacts scalar = random_contacts(700, Law::normal_law, rolling_friction, seed);
+void expect_simd_equals_scalar(unsigned seed, const LawSpec& spec) {
+    RandomContacts scalar = random_contacts(700, spec, seed);
     RandomContacts simd = scalar;
     const std::size_t n = scalar.particles.size();
     const std::uint32_t pairs = static_cast<std::uint32_t>(scalar.pairs.size());
@@ -140,6 +164,12 @@ void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
                 << "state of pair " << k;
             ASSERT_TRUE(same_bits(scalar.pairs.normal_state[k].b, simd.pairs.normal_state[k].b))
                 << "state of pair " << k;
+            ASSERT_TRUE(same_bits(scalar.pairs.normal_state[k].c, simd.pairs.normal_state[k].c))
+                << "state of pair " << k;
+        }
+        if (!scalar.pairs.rolling_spring.empty()) {
+            ASSERT_TRUE(same_bits(scalar.pairs.rolling_spring[k], simd.pairs.rolling_spring[k]))
+                << "rolling spring of pair " << k;
         }
         // A sliding contact's spring sits on the Coulomb limit: mu |F_n| / S_t.
         if (scalar.pairs.overlap[k] > 0.0 && norm2(scalar.pairs.xi[k]) > 1e-10) ++sliding;
@@ -153,65 +183,41 @@ void expect_simd_equals_scalar(double rolling_friction, unsigned seed) {
     EXPECT_GT(sliding, 0u);
 }
 
-using HertzMindlinPlain = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>;
-using HertzMindlinCdt = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::Cdt>;
-using LinearPlain = ContactLaw<NormalLaw::LinearSpring, RollingLaw::None>;
-using LinearCdt = ContactLaw<NormalLaw::LinearSpring, RollingLaw::Cdt>;
-using HystereticPlain = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::None>;
-using HystereticCdt = ContactLaw<NormalLaw::HystereticSpring, RollingLaw::Cdt>;
-using RockyPlain = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::None>;
-using RockyCdt = ContactLaw<NormalLaw::RockyHysteresis, RollingLaw::Cdt>;
-
-TEST(SimdKernels, HertzMindlinEqualsScalarBitwise) {
-    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (unsigned seed : {1u, 2u, 3u}) expect_simd_equals_scalar<HertzMindlinPlain>(0.0, seed);
+template <int... K>
+void expect_every_law(std::integer_sequence<int, K...>) {
+    (
+        [] {
+            SCOPED_TRACE(kLawSpecs[K].name);
+            for (unsigned seed : {1u + 2u * K, 2u + 2u * K})
+                expect_simd_equals_scalar<LawOf<K>>(seed, kLawSpecs[K]);
+        }(),
+        ...);
 }
 
-TEST(SimdKernels, HertzMindlinCdtEqualsScalarBitwise) {
+// Every law of kLawSpecs: its AVX-512 pair pass gives the scalar pass's bits.
+TEST(SimdKernels, EveryLawEqualsScalarBitwise) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (unsigned seed : {4u, 5u}) expect_simd_equals_scalar<HertzMindlinCdt>(0.05, seed);
-}
-
-TEST(SimdKernels, LinearSpringEqualsScalarBitwise) {
-    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (unsigned seed : {6u, 7u}) expect_simd_equals_scalar<LinearPlain>(0.0, seed);
-}
-
-TEST(SimdKernels, LinearSpringCdtEqualsScalarBitwise) {
-    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (unsigned seed : {8u, 9u}) expect_simd_equals_scalar<LinearCdt>(0.05, seed);
-}
-
-TEST(SimdKernels, HystereticSpringEqualsScalarBitwise) {
-    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (unsigned seed : {10u, 11u}) expect_simd_equals_scalar<HystereticPlain>(0.0, seed);
-    for (unsigned seed : {12u, 13u}) expect_simd_equals_scalar<HystereticCdt>(0.05, seed);
-}
-
-TEST(SimdKernels, RockyHysteresisEqualsScalarBitwise) {
-    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (unsigned seed : {14u, 15u}) expect_simd_equals_scalar<RockyPlain>(0.0, seed);
-    for (unsigned seed : {16u, 17u}) expect_simd_equals_scalar<RockyCdt>(0.05, seed);
+    expect_every_law(std::make_integer_sequence<int, kLawCount>{});
 }
 
 // A whole run: a polydisperse bed of two materials falling into a box under
 // gravity, 400 steps; the particles' final state with and without the
 // AVX-512 kernels, on 1 and 2 threads, for Hertz-Mindlin, the linear spring,
 // the hysteretic spring and Rocky's hysteresis.
-std::vector<double> run_bed(bool simd, int threads, NormalLaw normal = NormalLaw::HertzMindlin) {
+std::vector<double> run_bed(bool simd, int threads, const LawSpec& spec, int particles = 1500,
+                            int steps = 400) {
     const std::vector<Material> mats = {{"a", 2500.0, 5e6, 0.45}, {"b", 7800.0, 2e7, 0.3}};
     InteractionDef d;
     d.restitution = 0.3;
     d.friction = 0.5;
-    d.rolling_friction = 0.02;
-    d.normal = normal;
+    d = def_for_law(spec, d);
     System s = testing::make_system(mats, d, 2e-5, 2e-4);
     s.gravity = Vec3{0, 0, -9.81};
     s.simd_kernels = simd;
     s.min_parallel_particles = 0;
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (std::uint32_t p = 0; p < 1500; ++p) {
+    for (std::uint32_t p = 0; p < static_cast<std::uint32_t>(particles); ++p) {
         const int layer = static_cast<int>(p / 100);
         // Spacing 1.9 mm against diameters of 1.8-2.2 mm: many start in contact.
         const Vec3 x{0.0015 + 0.0019 * (p % 10) + 2e-4 * u(rng),
@@ -225,11 +231,12 @@ std::vector<double> run_bed(bool simd, int threads, NormalLaw normal = NormalLaw
     s.initialize();
     omp_set_num_threads(threads);
     std::size_t contacts = 0;
-    for (int k = 0; k < 400; ++k) {
+    for (int k = 0; k < steps; ++k) {
         EXPECT_TRUE(s.step());
         contacts += s.active_pair_contacts();
     }
-    EXPECT_GT(contacts, 400u * 300u);  // a bed in contact, not a free fall
+    // A bed in contact, not a free fall.
+    EXPECT_GT(contacts, static_cast<std::size_t>(steps) * static_cast<std::size_t>(particles) / 5);
     std::vector<double> state;
     for (std::size_t p = 0; p < s.particles.size(); ++p)
         for (const Vec3* f :
@@ -240,17 +247,33 @@ std::vector<double> run_bed(bool simd, int threads, NormalLaw normal = NormalLaw
 
 TEST(SimdKernels, WholeRunSameBitsWithAndWithoutSimdOnOneAndTwoThreads) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (NormalLaw normal : {NormalLaw::HertzMindlin, NormalLaw::LinearSpring,
-                             NormalLaw::HystereticSpring, NormalLaw::RockyHysteresis}) {
-        const std::vector<double> reference = run_bed(false, 1, normal);
+    for (LawId law : {LawId::HertzMindlinCdt, LawId::LinearSpringCdt, LawId::HystereticSpringCdt,
+                      LawId::RockyHysteresisCdt}) {
+        const LawSpec& spec = law_spec(law);
+        const std::vector<double> reference = run_bed(false, 1, spec);
         for (auto [simd, threads] : {std::pair{true, 1}, std::pair{true, 2}, std::pair{false, 2}}) {
-            const std::vector<double> other = run_bed(simd, threads, normal);
+            const std::vector<double> other = run_bed(simd, threads, spec);
             ASSERT_EQ(reference.size(), other.size());
             EXPECT_EQ(
                 std::memcmp(reference.data(), other.data(), reference.size() * sizeof(double)), 0)
-                << "law " << static_cast<int>(normal) << ", simd " << simd << ", " << threads
-                << " threads";
+                << spec.name << ", simd " << simd << ", " << threads << " threads";
         }
+    }
+    omp_set_num_threads(omp_get_num_procs());
+}
+
+// Every law through the whole step (pairs and the box's walls, history
+// carried across neighbour rebuilds): a smaller bed with and without the
+// AVX-512 kernels, bitwise.
+TEST(SimdKernels, WholeRunOfEveryLawSameBitsWithAndWithoutSimd) {
+    if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
+    omp_set_num_threads(1);
+    for (const LawSpec& spec : kLawSpecs) {
+        const std::vector<double> reference = run_bed(false, 1, spec, 400, 150);
+        const std::vector<double> other = run_bed(true, 1, spec, 400, 150);
+        ASSERT_EQ(reference.size(), other.size());
+        EXPECT_EQ(std::memcmp(reference.data(), other.data(), reference.size() * sizeof(double)), 0)
+            << spec.name;
     }
     omp_set_num_threads(omp_get_num_procs());
 }
