@@ -429,6 +429,7 @@ struct ContactLaw {
         const double f_limit = p.friction * (f_ref > 0.0 ? f_ref : 0.0);
         [[maybe_unused]] Vec3 xi_trial;  // the spring before the Coulomb limit (audit)
         if constexpr (Audit) xi_trial = xi;
+        [[maybe_unused]] bool capped = false;  // the limit cut the force (sliding): audit
         Vec3 f_t;
         if constexpr (T == TangentialLaw::RockySliding) {
             // Rocky elastic-frictional law, force-laws.md 6.14: trial F* = P(F_prev) - K_tau ds
@@ -446,6 +447,7 @@ struct ContactLaw {
             const double ft2 = norm2(f_t);
             const bool cap = sliding == 0.0 ? ft2 > f_limit * f_limit : !(ft2 < f_dyn * f_dyn);
             sliding = cap ? 1.0 : 0.0;
+            capped = cap;
             if (cap) {
                 f_t *= ft2 > 0.0 ? f_dyn / std::sqrt(ft2) : 0.0;
                 xi = (-1.0 / s.tangent_stiffness) * f_t;
@@ -454,17 +456,55 @@ struct ContactLaw {
             // The other reading of 6.9: F_t = min(k_t xi, mu F_n) - c_t v_t.
             Vec3 f_s = -s.tangent_stiffness * xi;
             const double fs2 = norm2(f_s);
-            if (fs2 > f_limit * f_limit) {
+            capped = fs2 > f_limit * f_limit;
+            if (capped) {
                 f_s *= f_limit / std::sqrt(fs2);
                 xi = (-1.0 / s.tangent_stiffness) * f_s;
             }
             f_t = f_s - s.tangent_damping * v_t;
         } else {
+            // 6.1.4 steps 3-4, the Coulomb limit on spring + dashpot (section 7:
+            // |F_t| <= mu F_n always holds), with this rule for the spring when
+            // the limit cuts the force: the spring keeps its direction and is
+            // shortened, if longer, to the length mu F_n / S_t that the capped
+            // force can hold; it is never lengthened or turned.
+            // Why not 6.1.4's printed reset xi = -(F_t + c_t v_t)/S_t (LAMMPS'
+            // rule): where the dashpot alone exceeds the limit (a damped
+            // contact's first steps, F_n ~ c_n v_n and c_t = c_n sqrt(S_t/S_n):
+            // whenever |v_t| / v_n > mu sqrt(S_n/S_t)) it stores the dashpot's
+            // excess in the spring pointing along the slip, and
+            // S_t ~ sqrt(delta) grows faster than c_t ~ delta^(1/4),
+            // so the next steps' force pointed along the slip at mu F_n:
+            // friction did positive work on the slip (8.5's sphere, e = 0.5,
+            // mu = 0.3, 70 degrees: 18 of 219 contact steps at t_c/200, 37 of
+            // 438 at t_c/400; rebound spin 13 % below the Coulomb impulse
+            // value at both, so not a step error; tests/test_friction_cap.cpp).
+            // Nor xi = -F_t/S_t: it sets the spring to mu F_n / S_t even where
+            // the slip so far was shorter, an elastic energy no work put in.
+            // This rule stores at most the trial displacement, so the spring
+            // gains no energy at the cap (the friction term is >= 0); while
+            // the slip keeps its direction the spring, and so the trial and
+            // capped force, oppose it; sticking steps (no cap) stay elastic;
+            // in steady sliding the spring holds mu F_n, so the force stays
+            // continuous when the slip stops. (A spring loaded before a slip
+            // reversal can still return its stored energy: the total form's
+            // path dependence, 6.1.2.) The hysteretic variant above (dashpot
+            // outside the limit) and Rocky's law (no dashpot) shorten the
+            // spring along itself too: the same rule.
+            // LIGGGHTS (tangential_model_history.h) compares the spring alone,
+            // k_t |xi|, with mu |F_n|, then scales the spring by the same rule as
+            // here and drops the dashpot while sliding, otherwise adds it (the
+            // total may then exceed mu F_n); LAMMPS (granular tangential
+            // linear_history and mindlin) limits spring + dashpot and resets
+            // the spring to -(F_capped + damp v_t)/k, the printed 6.1.4 rule.
             f_t = -s.tangent_stiffness * xi - s.tangent_damping * v_t;
             const double ft2 = norm2(f_t);
-            if (ft2 > f_limit * f_limit) {
+            capped = ft2 > f_limit * f_limit;
+            if (capped) {
                 f_t *= f_limit / std::sqrt(ft2);
-                xi = (-1.0 / s.tangent_stiffness) * (f_t + s.tangent_damping * v_t);
+                const double hold = f_limit / s.tangent_stiffness;
+                const double xi2 = norm2(xi);
+                if (xi2 > hold * hold) xi *= hold / std::sqrt(xi2);
             }
         }
 
@@ -558,9 +598,9 @@ struct ContactLaw {
                 // spring's work M_k . w dt beyond its energy change at this k_r.
                 const double inv_k = k_r > 0.0 ? 1.0 / k_r : 0.0;
                 const double change = 0.5 * inv_k * (norm2(rolling_spring) - norm2(m_old));
-                const bool capped = mk2 > m_max * m_max;
-                audit->rolling =
-                    dt * dot(m_d, w_rt) + (capped ? dt * dot(rolling_spring, w_rt) - change : 0.0);
+                const bool rolling_capped = mk2 > m_max * m_max;
+                audit->rolling = dt * dot(m_d, w_rt) +
+                                 (rolling_capped ? dt * dot(rolling_spring, w_rt) - change : 0.0);
                 audit->spring = 0.5 * inv_k * norm2(rolling_spring);
                 audit->spring_change = change;
             }
@@ -571,13 +611,15 @@ struct ContactLaw {
             // with the velocities the dashpot uses (normal: predicted to
             // t + dt; tangential: the half step).
             const double rate = overlap_rate + g.normal_rate_correction;
-            // Sliding (6.1.4 step 4, 6.14: the limit cut the spring): the
+            // Sliding (6.1.4 step 4, 6.14: the limit cut the force): the
             // tangential force's work on the step's displacement xi_trial -
             // xi_old beyond the spring energy's change is friction; with the
-            // dashpot inside the limit it has no separate share then.
+            // dashpot inside the limit it has no separate share then. (The
+            // spring may keep its trial length when the dashpot made the
+            // cut, so the flag, not a changed xi, marks sliding.)
             constexpr bool damping_outside_limit =
                 N == NormalLaw::HystereticSpring && !kHystereticLimitIncludesDamping;
-            const bool sliding = xi.x != xi_trial.x || xi.y != xi_trial.y || xi.z != xi_trial.z;
+            const bool sliding = capped;
             const Vec3 f_slide = damping_outside_limit ? -s.tangent_stiffness * xi : f_t;
             const double tangential_damping =
                 sliding && !damping_outside_limit ? 0.0 : s.tangent_damping * norm2(v_t);

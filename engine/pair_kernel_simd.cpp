@@ -316,7 +316,9 @@ GRIST_AVX512 LawLanes law_lanes(const GeometryLanes& g, const ContactInputs& in,
         xi = select(off_plane, in_plane, xi);
         xi = select(rescale, factor * xi, xi);
     }
-    // Steps 2-4: advance, trial force, Coulomb limit on spring + damping.
+    // Steps 2-4: advance, trial force, Coulomb limit on spring + damping;
+    // where it cuts the force, the spring keeps its direction and is
+    // shortened, if longer, to mu F_n / S_t (the rule and why: ContactLaw::apply).
     xi = xi + dt * v_t;
     const D8 f_limit = param(offsetof(PairParams, friction)) * positive_part(f_n);
     V8 f_t = (-s_t) * xi - c_t * v_t;
@@ -325,7 +327,10 @@ GRIST_AVX512 LawLanes law_lanes(const GeometryLanes& g, const ContactInputs& in,
     if (slide) {
         const V8 capped = (f_limit / sqrt8(ft2)) * f_t;
         f_t = select(slide, capped, f_t);
-        xi = select(slide, (splat(-1.0) / s_t) * (f_t + c_t * v_t), xi);
+        const D8 hold = f_limit / s_t;
+        const D8 xi2 = dot(xi, xi);
+        const __mmask8 shorten = slide & greater(xi2, hold * hold);
+        if (shorten) xi = select(shorten, (hold / sqrt8(xi2)) * xi, xi);
     }
     out.xi = xi;
     out.force_i = f_t - f_n * n;

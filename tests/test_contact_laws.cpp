@@ -75,26 +75,63 @@ TEST(HertzMindlin, WorkedCheck_6_1_8) {
     expect_rel(r.torque_j.z, r.torque_i.z);  // equal spheres: T_j = T_i = cross(r, F_t)
 }
 
-TEST(HertzMindlin, CoulombLimitKeepsSpringConsistent) {
-    // force-laws.md 6.1.4 step 4: |F_t| = mu F_n and xi = -(F_t + c_t v_t)/S_t.
+// force-laws.md 6.1.4 steps 3-4 with Grist's spring rule at the limit
+// (ContactLaw::apply): |F_t| = mu F_n; the spring keeps its direction and is
+// shortened, if longer, to mu F_n / S_t. 6.1.8's glass pair at delta = 1e-5 m
+// (F_n = F_n_el = 74.5356 N, no normal velocity; S_t = 9.938080e6 N/m,
+// c_t = 94.96269 N s/m), slip 0.3 m/s along y, dt = 1e-6 s. Tolerance 1e-6
+// relative (section 8, pure functions).
+struct CoulombCase {
     GlassPair pair;
-    const PairParams& p = pair.table.get(0, 0);
-    const double R = 0.010, delta = 1.0e-5, m = testing::sphere_mass(R, 2800.0);
     ContactGeometry g{};
-    g.normal = {1, 0, 0};
-    g.overlap = delta;
-    g.contact_velocity = {0.0, 0.3, 0.0};
-    g.r_eff = R / 2;
-    g.m_eff = m / 2;
-    g.lever_i = g.lever_j = R - delta / 2;
+    double s_t, c_t;
+    CoulombCase() {
+        const PairParams& p = pair.table.get(0, 0);
+        const double R = 0.010, delta = 1.0e-5, m = testing::sphere_mass(R, 2800.0);
+        g.normal = {1, 0, 0};
+        g.overlap = delta;
+        g.contact_velocity = {0.0, 0.3, 0.0};
+        g.r_eff = R / 2;
+        g.m_eff = m / 2;
+        g.lever_i = g.lever_j = R - delta / 2;
+        s_t = 8.0 * p.g_star * std::sqrt(g.r_eff * delta);
+        c_t = p.hm_damping * std::sqrt(s_t * g.m_eff);
+    }
+    ContactResult apply(Vec3& xi) const {
+        return ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(pair.table.get(0, 0), g,
+                                                                            1e-6, {}, xi);
+    }
+};
+
+// The spring alone exceeds the limit (S_t |xi| = 102.4 N > mu F_n = 26.09 N):
+// it is shortened along itself to mu F_n / S_t, so it holds the capped force.
+TEST(HertzMindlin, CoulombLimitShortensALongSpringToTheLimit) {
+    const CoulombCase c;
     Vec3 xi{0, 1.0e-5, 0};
-    const ContactResult r =
-        ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 1e-6, {}, xi);
-    const double ft = std::hypot(r.force_i.y, r.force_i.z);
-    expect_rel(ft, 0.35 * r.normal_force);
-    const double s_t = 8.0 * p.g_star * std::sqrt(g.r_eff * delta);
-    const double c_t = p.hm_damping * std::sqrt(s_t * g.m_eff);
-    expect_rel(xi.y, -(r.force_i.y + c_t * 0.3) / s_t);
+    const ContactResult r = c.apply(xi);
+    expect_rel(std::hypot(r.force_i.y, r.force_i.z), 0.35 * r.normal_force);
+    EXPECT_LT(r.force_i.y, 0.0) << "against the slip";
+    expect_rel(xi.y, 0.35 * r.normal_force / c.s_t);
+    expect_rel(xi.y, -r.force_i.y / c.s_t);
+    EXPECT_EQ(xi.x, 0.0);
+    EXPECT_EQ(xi.z, 0.0);
+}
+
+// The dashpot makes the cut: c_t v_t = 28.49 N > mu F_n = 26.09 N with a
+// short spring (S_t v_t dt = 2.98 N). The spring keeps its trial length
+// v_t dt (it holds less than the limit) and opposes the slip. 6.1.4's
+// printed reset -(F_t + c_t v_t)/S_t would give -2.4e-7 m, a spring
+// pointing along the slip (the defect of the damped oblique impact,
+// tests/test_friction_cap.cpp).
+TEST(HertzMindlin, CoulombLimitCutByTheDashpotKeepsTheTrialSpring) {
+    const CoulombCase c;
+    ASSERT_GT(c.c_t * 0.3, 0.35 * 74.5356);
+    Vec3 xi{};
+    const ContactResult r = c.apply(xi);
+    expect_rel(std::hypot(r.force_i.y, r.force_i.z), 0.35 * r.normal_force);
+    EXPECT_LT(r.force_i.y, 0.0) << "against the slip";
+    EXPECT_EQ(xi.y, 1e-6 * 0.3);
+    EXPECT_LT(-c.s_t * xi.y, 0.0) << "the spring force opposes the slip";
 }
 
 TEST(HertzMindlin, HistoryRotatedOntoNewTangentPlaneKeepsLength) {

@@ -219,10 +219,13 @@ TEST(EnergyAudit, SlidingToRollingFrictionLoss) {
 // pushes with mu m g over the distance V t, t = 2V/(7 mu g): work 2 m V^2 / 7,
 // and friction loses the other m V^2 / 7. Tolerance 1 % (8.12's).
 // e = 1: pure Coulomb. e = 0.5: the dashpot sits inside the Coulomb limit
-// (6.1.4), so while sliding the law sets the spring to -(F_t + c_t v_t)/k_t,
-// which holds energy the particle never put in (set at the first force pass:
-// stored_initial); friction then also releases it: friction + damping =
-// m V^2 / 7 - delta_stored (1 %).
+// (6.1.4) and at the limit the spring is only shortened (ContactLaw::apply),
+// so it holds no energy the particle never put in and friction is the same
+// m V^2 / 7 (1 %); friction + damping = m V^2 / 7 - delta_stored (1 %) in
+// both. (The former reset -(F_t + c_t v_t)/k_t preloaded the spring at the
+// first force pass with more than 0.1 m V^2 / 7, which this test asserted;
+// that energy came from nowhere and was the cap defect of
+// tests/test_friction_cap.cpp.)
 // `floor`: a mesh belt instead of the plane (the mesh slots' audit).
 void expect_conveyor(double restitution, const Wall* floor = nullptr) {
     InteractionDef def;
@@ -250,11 +253,7 @@ void expect_conveyor(double restitution, const Wall* floor = nullptr) {
     EXPECT_NEAR(a.wall_work, 2.0 * m * belt * belt / 7.0, 0.01 * 2.0 * m * belt * belt / 7.0);
     EXPECT_NEAR(a.friction + a.damping + a.delta_stored(), m * belt * belt / 7.0,
                 0.01 * m * belt * belt / 7.0);
-    if (restitution == 1.0) {
-        EXPECT_NEAR(a.friction, m * belt * belt / 7.0, 0.01 * m * belt * belt / 7.0);
-    } else {
-        EXPECT_GT(-a.delta_stored(), 0.1 * m * belt * belt / 7.0);  // the preload is large here
-    }
+    EXPECT_NEAR(a.friction, m * belt * belt / 7.0, 0.01 * m * belt * belt / 7.0);
     EXPECT_LT(std::fabs(a.residual()), 1e-3 * m * belt * belt / 7.0);
 }
 
