@@ -421,6 +421,7 @@ struct ContactLaw {
         const Real f_limit = param(p, &PairParams::friction) * L::positive_part(f_ref);
         [[maybe_unused]] Vec xi_trial;  // the spring before the Coulomb limit (audit)
         if constexpr (Audit) xi_trial = xi;
+        [[maybe_unused]] Mask capped{};  // the limit cut the force (sliding): audit
         Vec f_t;
         if constexpr (T == TangentialLaw::RockySliding) {
             // Rocky elastic-frictional law, force-laws.md 6.14: trial F* = P(F_prev) - K_tau ds
@@ -440,10 +441,11 @@ struct ContactLaw {
                 L::select_mask(L::equal(sliding, zero), L::greater(ft2, f_limit * f_limit),
                                L::negate(L::less(ft2, f_dyn * f_dyn)));
             sliding = L::select(cap, L::splat(1.0), zero);
+            capped = cap;
             if (L::any(cap)) {
-                const Vec capped =
+                const Vec limited =
                     L::select(L::greater(ft2, zero), f_dyn / L::sqrt(ft2), zero) * f_t;
-                f_t = L::select(cap, capped, f_t);
+                f_t = L::select(cap, limited, f_t);
                 xi = L::select(cap, (-1.0 / s.tangent_stiffness) * f_t, xi);
             }
         } else if constexpr (N == NormalLaw::HystereticSpring && !kHystereticLimitIncludesDamping) {
@@ -451,19 +453,57 @@ struct ContactLaw {
             Vec f_s = (-s.tangent_stiffness) * xi;
             const Real fs2 = dot(f_s, f_s);
             const Mask cap = L::greater(fs2, f_limit * f_limit);
+            capped = cap;
             if (L::any(cap)) {
                 f_s = L::select(cap, (f_limit / L::sqrt(fs2)) * f_s, f_s);
                 xi = L::select(cap, (-1.0 / s.tangent_stiffness) * f_s, xi);
             }
             f_t = f_s - s.tangent_damping * v_t;
         } else {
+            // 6.1.4 steps 3-4, the Coulomb limit on spring + dashpot (section 7:
+            // |F_t| <= mu F_n always holds), with this rule for the spring when
+            // the limit cuts the force: the spring keeps its direction and is
+            // shortened, if longer, to the length mu F_n / S_t that the capped
+            // force can hold; it is never lengthened or turned.
+            // Why not 6.1.4's printed reset xi = -(F_t + c_t v_t)/S_t (LAMMPS'
+            // rule): where the dashpot alone exceeds the limit (a damped
+            // contact's first steps, F_n ~ c_n v_n and c_t = c_n sqrt(S_t/S_n):
+            // whenever |v_t| / v_n > mu sqrt(S_n/S_t)) it stores the dashpot's
+            // excess in the spring pointing along the slip, and
+            // S_t ~ sqrt(delta) grows faster than c_t ~ delta^(1/4),
+            // so the next steps' force pointed along the slip at mu F_n:
+            // friction did positive work on the slip (8.5's sphere, e = 0.5,
+            // mu = 0.3, 70 degrees: 18 of 219 contact steps at t_c/200, 37 of
+            // 438 at t_c/400; rebound spin 13 % below the Coulomb impulse
+            // value at both, so not a step error; tests/test_friction_cap.cpp).
+            // Nor xi = -F_t/S_t: it sets the spring to mu F_n / S_t even where
+            // the slip so far was shorter, an elastic energy no work put in.
+            // This rule stores at most the trial displacement, so the spring
+            // gains no energy at the cap (the friction term is >= 0); while
+            // the slip keeps its direction the spring, and so the trial and
+            // capped force, oppose it; sticking steps (no cap) stay elastic;
+            // in steady sliding the spring holds mu F_n, so the force stays
+            // continuous when the slip stops. (A spring loaded before a slip
+            // reversal can still return its stored energy: the total form's
+            // path dependence, 6.1.2.) The hysteretic variant above (dashpot
+            // outside the limit) and Rocky's law (no dashpot) shorten the
+            // spring along itself too: the same rule.
+            // LIGGGHTS (tangential_model_history.h) compares the spring alone,
+            // k_t |xi|, with mu |F_n|, then scales the spring by the same rule as
+            // here and drops the dashpot while sliding, otherwise adds it (the
+            // total may then exceed mu F_n); LAMMPS (granular tangential
+            // linear_history and mindlin) limits spring + dashpot and resets
+            // the spring to -(F_capped + damp v_t)/k, the printed 6.1.4 rule.
             f_t = (-s.tangent_stiffness) * xi - s.tangent_damping * v_t;
             const Real ft2 = dot(f_t, f_t);
             const Mask cap = L::greater(ft2, f_limit * f_limit);
+            capped = cap;
             if (L::any(cap)) {
                 f_t = L::select(cap, (f_limit / L::sqrt(ft2)) * f_t, f_t);
-                xi = L::select(cap, (-1.0 / s.tangent_stiffness) * (f_t + s.tangent_damping * v_t),
-                               xi);
+                const Real hold = f_limit / s.tangent_stiffness;
+                const Real xi2 = dot(xi, xi);
+                const Mask shorten = L::both(cap, L::greater(xi2, hold * hold));
+                if (L::any(shorten)) xi = L::select(shorten, (hold / L::sqrt(xi2)) * xi, xi);
             }
         }
 
@@ -543,11 +583,11 @@ struct ContactLaw {
             [[maybe_unused]] const Vec m_old = rolling_spring;  // audit
             rolling_spring = rolling_spring + (k_r * dt) * w_rt;
             const Real mk2 = dot(rolling_spring, rolling_spring);
-            const Mask capped = L::greater(mk2, m_max * m_max);
+            const Mask rolling_capped = L::greater(mk2, m_max * m_max);
             rolling_spring =
-                L::select(capped, (m_max / L::sqrt(mk2)) * rolling_spring, rolling_spring);
+                L::select(rolling_capped, (m_max / L::sqrt(mk2)) * rolling_spring, rolling_spring);
             const Vec m_d = L::select(
-                capped, Vec{},
+                rolling_capped, Vec{},
                 (param(p, &PairParams::rolling_damping) * 2.0 * L::sqrt(g.rolling_inertia * k_r)) *
                     w_rt);
             const Vec m = rolling_spring + m_d;
@@ -559,8 +599,8 @@ struct ContactLaw {
                 // spring's work M_k . w dt beyond its energy change at this k_r.
                 const double inv_k = k_r > 0.0 ? 1.0 / k_r : 0.0;
                 const double change = 0.5 * inv_k * (norm2(rolling_spring) - norm2(m_old));
-                audit->rolling =
-                    dt * dot(m_d, w_rt) + (capped ? dt * dot(rolling_spring, w_rt) - change : 0.0);
+                audit->rolling = dt * dot(m_d, w_rt) +
+                                 (rolling_capped ? dt * dot(rolling_spring, w_rt) - change : 0.0);
                 audit->spring = 0.5 * inv_k * norm2(rolling_spring);
                 audit->spring_change = change;
             }
@@ -571,13 +611,15 @@ struct ContactLaw {
             // with the velocities the dashpot uses (normal: predicted to
             // t + dt; tangential: the half step).
             const double rate = overlap_rate + g.normal_rate_correction;
-            // Sliding (6.1.4 step 4, 6.14: the limit cut the spring): the
+            // Sliding (6.1.4 step 4, 6.14: the limit cut the force): the
             // tangential force's work on the step's displacement xi_trial -
             // xi_old beyond the spring energy's change is friction; with the
-            // dashpot inside the limit it has no separate share then.
+            // dashpot inside the limit it has no separate share then. (The
+            // spring may keep its trial length when the dashpot made the
+            // cut, so the flag, not a changed xi, marks sliding.)
             constexpr bool damping_outside_limit =
                 N == NormalLaw::HystereticSpring && !kHystereticLimitIncludesDamping;
-            const bool sliding = xi.x != xi_trial.x || xi.y != xi_trial.y || xi.z != xi_trial.z;
+            const bool sliding = capped;
             const Vec3 f_slide = damping_outside_limit ? -s.tangent_stiffness * xi : f_t;
             const double tangential_damping =
                 sliding && !damping_outside_limit ? 0.0 : s.tangent_damping * norm2(v_t);
