@@ -315,6 +315,12 @@ struct ContactLaw {
     static_assert(T == TangentialLaw::Mindlin || N == NormalLaw::RockyHysteresis);
     static constexpr bool has_normal_state =
         N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis;
+    // How many of the three NormalState numbers the law keeps (a; a, b; a, b, c):
+    // the kernels load and store only those.
+    static constexpr int state_fields = N == NormalLaw::HystereticSpring   ? 1
+                                        : N != NormalLaw::RockyHysteresis  ? 0
+                                        : T == TangentialLaw::RockySliding ? 3
+                                                                           : 2;
     static constexpr bool has_rolling_state = R == RollingLaw::Epsd;
     // Laws that act beyond contact (a gap up to range()): JKR down to
     // delta_c (6.7), Rocky adhesion within delta_adh (6.13). The kernels test

@@ -24,6 +24,7 @@
 #include <numbers>
 
 #include "energy_audit.hpp"
+#include "jkr_range.hpp"
 #include "materials.hpp"
 #include "vec3.hpp"
 
@@ -101,16 +102,6 @@ inline double cbrt_from_above(double x) {
     double y;
     std::memcpy(&y, &bits, sizeof y);
     return (2.0 * y + x / (y * y)) * (1.0 / 3.0);
-}
-
-inline double jkr_cutoff_radius(double gamma, double e_star, double r_eff) {
-    return std::cbrt((9.0 * std::numbers::pi * gamma * r_eff * r_eff / (2.0 * e_star)) *
-                     (0.75 - 1.0 / std::numbers::sqrt2));
-}
-// delta_c (<= 0): the overlap below which the JKR force is zero.
-inline double jkr_cutoff_overlap(double gamma, double e_star, double r_eff) {
-    const double a_c = jkr_cutoff_radius(gamma, e_star, r_eff);
-    return a_c * a_c / r_eff - 2.0 * std::sqrt(std::numbers::pi * gamma * a_c / e_star);
 }
 
 // Energy audit: the JKR potential U(delta) = integral of F_JKR d(delta) from

@@ -9,7 +9,6 @@
 #include <omp.h>
 
 #include "contact_kernels.hpp"
-#include "system.hpp"
 
 namespace grist {
 
@@ -194,10 +193,10 @@ void mesh_pass(const PassContext& c, const MeshContacts& G, std::uint32_t lo, st
 }
 
 template <HeatModel M>
-void all_contacts(const PassContext& c, const System& s, bool parallel,
+void all_contacts(const PassContext& c, const HeatInputs& s, bool parallel,
                   std::vector<double>& wall_heat, std::vector<double>& wall_conductance,
                   std::vector<double>& mesh_heat, std::vector<double>& mesh_conductance) {
-    const PairContacts& C = s.pairs();
+    const PairContacts& C = s.pairs;
     for (int l = 0; l < kLawCount; ++l)
         if (C.law_begin[l] < C.law_begin[l + 1])
             with_law(static_cast<LawId>(l), [&]<class Law>() {
@@ -206,7 +205,7 @@ void all_contacts(const PassContext& c, const System& s, bool parallel,
                 else
                     pair_pass<Law, M, HeatContactRadius::GeometricMean>(c, C, l, parallel);
             });
-    const WallContacts& W = s.wall_contacts();
+    const WallContacts& W = s.wall_contacts;
     wall_heat.resize(W.size());
     wall_conductance.resize(W.size());
     for (int l = 0; l < kLawCount; ++l)
@@ -215,7 +214,7 @@ void all_contacts(const PassContext& c, const System& s, bool parallel,
                 wall_pass<Law, M>(c, W, W.law_begin[l], W.law_begin[l + 1], wall_heat.data(),
                                   wall_conductance.data(), parallel);
             });
-    const MeshContacts& G = s.mesh_contacts();
+    const MeshContacts& G = s.mesh_contacts;
     mesh_heat.resize(G.size());
     mesh_conductance.resize(G.size());
     for (int l = 0; l < kLawCount; ++l)
@@ -228,7 +227,7 @@ void all_contacts(const PassContext& c, const System& s, bool parallel,
 
 }  // namespace
 
-bool HeatConduction::conduct(System& s, bool parallel) {
+bool HeatConduction::conduct(const HeatInputs& s, bool parallel) {
     ParticleStore& P = s.particles;
     const std::size_t n = P.size();
     std::fill(P.heat_flow.begin(), P.heat_flow.end(), 0.0);
@@ -243,8 +242,8 @@ bool HeatConduction::conduct(System& s, bool parallel) {
 
     // Each particle adds its wall and mesh terms in row order, then the
     // explicit update of 6.6.2: T^(n+1) = T^n + dt Q^n / (m_p c_p).
-    const WallContacts& W = s.wall_contacts();
-    const MeshContacts& G = s.mesh_contacts();
+    const WallContacts& W = s.wall_contacts;
+    const MeshContacts& G = s.mesh_contacts;
     const double dt = s.dt;
     double ratio = 0.0;
     int bad = 0;
@@ -272,22 +271,6 @@ bool HeatConduction::conduct(System& s, bool parallel) {
     for (std::size_t e = 0; e < W.size(); ++e) wall_heat_flow_[W.wall[e]] -= wall_heat_[e];
     for (std::size_t g = 0; g < G.size(); ++g) wall_heat_flow_[G.wall[g]] -= mesh_heat_[g];
     return !bad;
-}
-
-void enable_heat(System& s, HeatConduction heat, double initial_temperature) {
-    const std::size_t nm = s.materials.size();
-    if (heat.conductivity.size() != nm || heat.specific_heat.size() != nm)
-        throw std::invalid_argument(
-            "heat: one conductivity and one specific heat per material are needed (" +
-            std::to_string(nm) + " materials)");
-    if (heat.wall_temperature.empty())
-        heat.wall_temperature.assign(s.walls.size(), HeatConduction::adiabatic());
-    if (heat.wall_temperature.size() != s.walls.size())
-        throw std::invalid_argument("heat: one wall temperature (or adiabatic) per wall is needed");
-    if (!(initial_temperature > 0.0) || !std::isfinite(initial_temperature))
-        throw std::invalid_argument("heat: the initial temperature must be a finite number > 0 K");
-    s.particles.enable_temperature(initial_temperature);
-    s.heat.emplace(std::move(heat));
 }
 
 }  // namespace grist

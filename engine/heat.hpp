@@ -11,9 +11,12 @@
 #include <limits>
 #include <vector>
 
-namespace grist {
+#include "contacts.hpp"
+#include "materials.hpp"
+#include "particles.hpp"
+#include "walls.hpp"
 
-class System;
+namespace grist {
 
 enum class HeatModel : std::uint8_t {
     Chaudhuri,    // EDEM conduction, force-laws.md 6.6.1
@@ -70,8 +73,22 @@ inline double heat_pair_radius(HeatContactRadius rule, double r_1, double r_2) {
     return rule == HeatContactRadius::Harmonic ? r_1 * r_2 / (r_1 + r_2) : std::sqrt(r_1 * r_2);
 }
 
+// What a conduction pass reads and updates: the particles (their
+// temperatures and heat flows change) and the contacts of the force
+// evaluation just done, as the System that owns the pass hands them over.
+struct HeatInputs {
+    ParticleStore& particles;
+    const InteractionTable& table;
+    const std::vector<Wall>& walls;
+    const PairContacts& pairs;
+    const WallContacts& wall_contacts;
+    const MeshContacts& mesh_contacts;
+    double dt;  // s
+};
+
 // The conduction state of a System: material constants, wall temperatures
-// and the per-contact scratch of the pass. Set it up with enable_heat().
+// and the per-contact scratch of the pass. Set it up with enable_heat()
+// (system.hpp).
 class HeatConduction {
   public:
     HeatModel model = HeatModel::Chaudhuri;
@@ -91,7 +108,7 @@ class HeatConduction {
     // every particle (6.6.2). Thread-count independent: every particle
     // sums its terms in an order fixed by the contact lists. Returns false
     // when a temperature is not finite afterwards.
-    bool conduct(System& s, bool parallel);
+    bool conduct(const HeatInputs& in, bool parallel);
 
     // Heat flow into each wall at the last pass, W (0 for adiabatic walls):
     // sum of h (T_p - T_w) over its contacts, negative while it heats the bed.
@@ -110,12 +127,5 @@ class HeatConduction {
     std::vector<double> wall_heat_flow_;
     double max_step_ratio_ = 0.0;
 };
-
-// Turns heat on for `s` (once its particles, walls and materials are in
-// place): the particle store becomes thermal with every particle present at
-// `initial_temperature` (K), and `heat` is checked (one conductivity and
-// specific heat per material, one temperature per wall, std::invalid_argument
-// otherwise).
-void enable_heat(System& s, HeatConduction heat, double initial_temperature);
 
 }  // namespace grist

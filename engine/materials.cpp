@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "contact_laws.hpp"
+#include "jkr_range.hpp"
 
 namespace grist {
 

@@ -290,8 +290,8 @@ GRIST_AVX512 LawInputs<Law> list_inputs(const List& C, __m256i k, const std::uin
         const __m256i state3 = offset_index(k, C.normal_state_base, 3);
         const double* state = reinterpret_cast<const double*>(C.normal_state.data());
         in.state.a = gather(state, state3);
-        in.state.b = gather(state + 1, state3);
-        in.state.c = gather(state + 2, state3);
+        if constexpr (Law::state_fields > 1) in.state.b = gather(state + 1, state3);
+        if constexpr (Law::state_fields > 2) in.state.c = gather(state + 2, state3);
     }
     if constexpr (Law::has_rolling_state) {
         alignas(32) std::uint32_t rk[8];
@@ -310,15 +310,18 @@ struct SpilledState {
 template <class Law>
 GRIST_AVX512 SpilledState<Law> spill_state(const NormalStateT<Width8>& state, const V8& rolling) {
     SpilledState<Law> s;
-    if constexpr (Law::has_normal_state)
-        s.a = spill(state.a), s.b = spill(state.b), s.c = spill(state.c);
+    if constexpr (Law::state_fields > 0) s.a = spill(state.a);
+    if constexpr (Law::state_fields > 1) s.b = spill(state.b);
+    if constexpr (Law::state_fields > 2) s.c = spill(state.c);
     if constexpr (Law::has_rolling_state) s.rolling = spill(rolling);
     return s;
 }
 template <class Law>
 GRIST_AVX512 void store_state(const SpilledState<Law>& s, int L, grist::NormalState* normal,
                               Vec3* rolling) {
-    if constexpr (Law::has_normal_state) *normal = {s.a.lane[L], s.b.lane[L], s.c.lane[L]};
+    if constexpr (Law::state_fields > 0) normal->a = s.a.lane[L];
+    if constexpr (Law::state_fields > 1) normal->b = s.b.lane[L];
+    if constexpr (Law::state_fields > 2) normal->c = s.c.lane[L];
     if constexpr (Law::has_rolling_state) *rolling = s.rolling[L];
 }
 
@@ -465,8 +468,8 @@ GRIST_AVX512 LawInputs<Law> wall_inputs(const WallRows& rows, std::size_t m) {
     if constexpr (Law::has_normal_state) {
         const grist::NormalState* s0 = rows.state.data() + m;
         in.state.a = row_lanes(s0, &s0->a);
-        in.state.b = row_lanes(s0, &s0->b);
-        in.state.c = row_lanes(s0, &s0->c);
+        if constexpr (Law::state_fields > 1) in.state.b = row_lanes(s0, &s0->b);
+        if constexpr (Law::state_fields > 2) in.state.c = row_lanes(s0, &s0->c);
     }
     if constexpr (Law::has_rolling_state) {
         const Vec3* r0 = rows.rolling.data() + m;

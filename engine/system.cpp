@@ -270,7 +270,9 @@ bool System::step() {
         bonds.form_due(P, time);
     }
     // Heat conduction over the contacts just evaluated (engine/heat.hpp).
-    const bool heat_ok = !heat || heat->conduct(*this, parallel_);
+    const bool heat_ok =
+        !heat ||
+        heat->conduct({P, table, walls, pairs_, wall_contacts_, mesh_contacts_, dt}, parallel_);
 
     // Each particle adds its wall contacts in slot order (what compute_forces
     // would have done in a pass of its own), then the closing half kick.
@@ -1139,6 +1141,22 @@ std::size_t System::active_wall_contacts() const {
     for (double d : wall_contacts_.overlap) c += d > 0.0;
     for (std::uint8_t live : mesh_contacts_.live) c += live;
     return c;
+}
+
+void enable_heat(System& s, HeatConduction heat, double initial_temperature) {
+    const std::size_t nm = s.materials.size();
+    if (heat.conductivity.size() != nm || heat.specific_heat.size() != nm)
+        throw std::invalid_argument(
+            "heat: one conductivity and one specific heat per material are needed (" +
+            std::to_string(nm) + " materials)");
+    if (heat.wall_temperature.empty())
+        heat.wall_temperature.assign(s.walls.size(), HeatConduction::adiabatic());
+    if (heat.wall_temperature.size() != s.walls.size())
+        throw std::invalid_argument("heat: one wall temperature (or adiabatic) per wall is needed");
+    if (!(initial_temperature > 0.0) || !std::isfinite(initial_temperature))
+        throw std::invalid_argument("heat: the initial temperature must be a finite number > 0 K");
+    s.particles.enable_temperature(initial_temperature);
+    s.heat.emplace(std::move(heat));
 }
 
 }  // namespace grist

@@ -196,4 +196,11 @@ class System {
     bool audit_started_ = false;  // the t = 0 energies are recorded
 };
 
+// Turns heat on for `s` (once its particles, walls and materials are in
+// place): the particle store becomes thermal with every particle present at
+// `initial_temperature` (K), and `heat` is checked (one conductivity and
+// specific heat per material, one temperature per wall, std::invalid_argument
+// otherwise).
+void enable_heat(System& s, HeatConduction heat, double initial_temperature);
+
 }  // namespace grist
