@@ -23,7 +23,7 @@ struct KernelContext {
     const InteractionTable& table;
     const std::vector<Wall>& walls;
     double history_dt;  // dt of the tangential increment (0 = evaluate without advancing)
-    // Use the AVX-512 law passes where a law has one (pair_kernel_simd.cpp;
+    // Use the AVX-512 law passes of every law (simd_kernels.hpp;
     // same bits as the scalar ones). True only if the CPU supports them.
     bool simd = false;
 };
@@ -70,7 +70,7 @@ inline void reset_state_unless(List& L, std::size_t normal_index, std::size_t ro
 }
 
 // compact_touching's candidate test over the whole blocks of 8 of [lo, hi),
-// AVX-512 (pair_kernel_simd.cpp), for laws acting only in contact: appends
+// AVX-512 (simd_kernels.cpp), for laws acting only in contact: appends
 // to C.touching from `count` (updated) and returns where it stopped. The
 // same bits and list as the scalar loop.
 std::uint32_t compact_touching_avx512(const KernelContext& ctx, PairContacts& C, std::uint32_t lo,

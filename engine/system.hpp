@@ -46,7 +46,7 @@ struct NonFiniteReport {
 };
 
 // True when this CPU runs the AVX-512 contact kernels (checked once;
-// engine/pair_kernel_simd.cpp).
+// engine/simd_kernels.hpp).
 bool simd_kernels_supported();
 
 class System {
@@ -69,8 +69,8 @@ class System {
     // Energy audit (scene key output.energy_audit, engine/energy_audit.hpp):
     // set before initialize(); off runs exactly the unaudited kernels.
     bool energy_audit = false;
-    // The AVX-512 law passes where a law has one and the CPU supports them
-    // (engine/pair_kernel_simd.cpp). They give the same bits as the scalar
+    // The AVX-512 law passes, where the CPU supports them
+    // (engine/simd_kernels.hpp). They give the same bits as the scalar
     // passes, so this changes only speed (`grist run --no-simd`).
     bool simd_kernels = true;
     double time = 0.0;
