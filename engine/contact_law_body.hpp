@@ -29,36 +29,49 @@
 // its own contact point; no law reads a particle radius.
 template <class L>
 struct ContactGeometryT {
+    using Lanes = L;
     using Real = typename L::Real;
     using Vec = typename L::Vec;
-    Vec normal{};            // unit, from body i towards j (or the wall)
-    Real overlap{};          // delta > 0 in contact (< 0: a gap, for laws with a range)
-    Vec contact_velocity{};  // v_c: velocity of i relative to j at the contact point
-    Real r_eff{};            // R*, the curvature radius of the normal law
-    Real m_eff{};            // m*
-    // Each body's arm from its centre of mass to the contact point, split
-    // into its part along the normal and the rest: arm_i = lever_i n +
-    // offset_i, arm_j = -lever_j n + offset_j. Spheres have no offset; the
-    // torque r x F is then lever (n x F_t) exactly, with no round-off torque
-    // from the normal force. Walls: lever_j = 0, offset_j = 0 (the wall
-    // reaction is summed separately).
-    Real lever_i{};
-    Real lever_j{};
-    Vec offset_i{};
-    Vec offset_j{};
-    Real rolling_radius_i{};  // CDT's lever R_i of the rolling torque (sphere: its radius)
-    Real rolling_radius_j{};  // ... of j (0 for walls)
-    Real size_i{};            // Rocky's particle size L_i (6.12; sphere: its diameter)
-    Real size_j{};            // ... of j (a wall: L_i)
-    Vec spin_i{};             // angular velocity used by the rolling torque on i
-    Vec spin_j{};             // ... on j
-    Real rolling_inertia{};   // I_r of EPSD (6.2.4); set only for EPSD laws
-    Real mass_min{};          // min(m_i, m_j) (wall: m_i); set only for Rocky adhesion (6.13)
+    // No default member initializers: at width 8 the zeroing of this block
+    // of lanes costs more than the law's arithmetic. The geometry stages set
+    // every field the law reads; value-initialize (`ContactGeometry g{};`)
+    // for all zeros.
+    Vec normal;            // unit, from body i towards j (or the wall)
+    Real overlap;          // delta > 0 in contact (< 0: a gap, for laws with a range)
+    Vec contact_velocity;  // v_c: velocity of i relative to j at the contact point
+    Real r_eff;            // R*, the curvature radius of the normal law
+    Real m_eff;            // m*
+    // Each body's arm from its centre of mass to the contact point, along
+    // the normal: arm_i = lever_i n, arm_j = -lever_j n (walls: lever_j =
+    // 0, the wall reaction is summed separately). The torque is then
+    // lever (n x F_t) exactly, with no round-off couple from the normal
+    // force. A body whose contact point lies off the normal through its
+    // centre adds the rest of its arm in OffsetContactGeometryT.
+    Real lever_i;
+    Real lever_j;
+    Real rolling_radius_i;  // CDT's lever R_i of the rolling torque (sphere: its radius)
+    Real rolling_radius_j;  // ... of j (0 for walls)
+    Real size_i;            // Rocky's particle size L_i (6.12; sphere: its diameter)
+    Real size_j;            // ... of j (a wall: L_i)
+    Vec spin_i;             // angular velocity used by the rolling torque on i
+    Vec spin_j;             // ... on j
+    Real rolling_inertia;   // I_r of EPSD (6.2.4); set only for EPSD laws
+    Real mass_min;          // min(m_i, m_j) (wall: m_i); set only for Rocky adhesion (6.13)
     // dot(dv_i - dv_j, n) with dv the bodies' opening half kick: the
     // contact velocity is that of the half step t + dt/2, and this term
     // moves its normal part to t + dt, where the dashpot force acts
     // (ParticleStore::half_kick; docs/accuracy.md).
-    Real normal_rate_correction{};
+    Real normal_rate_correction;
+};
+
+// The geometry of a contact whose point lies off the normal through a
+// body's centre (a non-spherical body): each arm is lever n + offset, and
+// the law adds offset x F to the torques (ContactLaw::apply). Spheres use
+// ContactGeometryT and pay nothing for it.
+template <class L>
+struct OffsetContactGeometryT : ContactGeometryT<L> {
+    typename L::Vec offset_i;  // arm_i - lever_i n
+    typename L::Vec offset_j;  // arm_j + lever_j n
 };
 
 // Per-contact state beyond the tangential spring, kept only by the laws that
@@ -344,11 +357,10 @@ struct ContactLaw {
     // Audit = true (energy audit only, width 1) also fills *audit with the
     // contact's energy terms of this step (energy_audit.hpp); the force is
     // the same.
-    template <bool Audit = false, class L, class Par>
-    static inline ContactResultT<L> apply(const Par& p, const ContactGeometryT<L>& g,
-                                          typename L::Real dt, const LinearCoefficientsT<L>& lin,
-                                          typename L::Vec& xi, NormalStateT<L>& state,
-                                          typename L::Vec& rolling_spring,
+    template <bool Audit = false, class G, class Par, class L = typename G::Lanes>
+    static inline ContactResultT<L> apply(const Par& p, const G& g, typename L::Real dt,
+                                          const LinearCoefficientsT<L>& lin, typename L::Vec& xi,
+                                          NormalStateT<L>& state, typename L::Vec& rolling_spring,
                                           [[maybe_unused]] ContactAudit* audit = nullptr) {
         static_assert(!Audit || L::width == 1, "the energy audit runs at width 1");
         using Real = typename L::Real;
@@ -529,8 +541,12 @@ struct ContactLaw {
         // (j receives -force_i): the normal parts of the arms turn only the
         // tangential force, lever (n x F_t); the offsets the whole force.
         const Vec n_x_ft = cross(n, f_t);
-        r.torque_i = g.lever_i * n_x_ft + cross(g.offset_i, r.force_i);
-        r.torque_j = g.lever_j * n_x_ft + cross(r.force_i, g.offset_j);
+        r.torque_i = g.lever_i * n_x_ft;
+        r.torque_j = g.lever_j * n_x_ft;
+        if constexpr (requires { g.offset_i; }) {
+            r.torque_i = r.torque_i + cross(g.offset_i, r.force_i);
+            r.torque_j = r.torque_j + cross(r.force_i, g.offset_j);
+        }
         // Every rolling model uses the elastic normal force clipped at zero
         // (section 7, "F_n used by rolling friction"), except EPSD's limit (6.2.4);
         // JKR its repulsive part, as its friction limit (6.7, section 7).
@@ -653,10 +669,9 @@ struct ContactLaw {
     }
 
     // For laws without extra state (and tests): no normal or rolling state.
-    template <class L, class Par>
-    static inline ContactResultT<L> apply(const Par& p, const ContactGeometryT<L>& g,
-                                          typename L::Real dt, const LinearCoefficientsT<L>& lin,
-                                          typename L::Vec& xi) {
+    template <class G, class Par, class L = typename G::Lanes>
+    static inline ContactResultT<L> apply(const Par& p, const G& g, typename L::Real dt,
+                                          const LinearCoefficientsT<L>& lin, typename L::Vec& xi) {
         NormalStateT<L> state;
         typename L::Vec rolling_spring{};
         return apply(p, g, dt, lin, xi, state, rolling_spring);

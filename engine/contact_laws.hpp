@@ -128,6 +128,7 @@ inline constexpr bool kRockyAdhesionLimitRepulsive = true;  // UNCONFIRMED (forc
 
 // The scalar (width-1) laws and their types.
 using ContactGeometry = ContactGeometryT<Width1>;
+using OffsetContactGeometry = OffsetContactGeometryT<Width1>;
 using NormalState = NormalStateT<Width1>;
 using ContactResult = ContactResultT<Width1>;
 using LinearCoefficients = LinearCoefficientsT<Width1>;

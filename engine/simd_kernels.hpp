@@ -436,8 +436,8 @@ GRIST_AVX512 V8 row_lanes(const T* rows, const Vec3* field) {
 }
 
 // Rows [m, m + 8) as the law's geometry and inputs. A wall contact has no
-// second body (lever_j, offsets, rolling_radius_j and spin_j are zero, as
-// wall_contact_geometry leaves them), so those lanes are zero, not loaded.
+// second body (lever_j, rolling_radius_j and spin_j are zero, as
+// wall_contact_geometry sets them), so those lanes are zero, not loaded.
 template <class Law>
 GRIST_AVX512 ContactGeometryT<Width8> wall_geometry_lanes(const WallRows& rows, std::size_t m) {
     const ContactGeometry* g0 = rows.geometry.data() + m;
@@ -448,7 +448,10 @@ GRIST_AVX512 ContactGeometryT<Width8> wall_geometry_lanes(const WallRows& rows, 
     g.r_eff = row_lanes(g0, &g0->r_eff);
     g.m_eff = row_lanes(g0, &g0->m_eff);
     g.lever_i = row_lanes(g0, &g0->lever_i);
+    g.lever_j = splat(0.0);
     g.rolling_radius_i = row_lanes(g0, &g0->rolling_radius_i);
+    g.rolling_radius_j = splat(0.0);
+    g.spin_j = V8{splat(0.0), splat(0.0), splat(0.0)};
     g.size_i = row_lanes(g0, &g0->size_i);
     g.size_j = row_lanes(g0, &g0->size_j);
     g.spin_i = row_lanes(g0, &g0->spin_i);

@@ -5,6 +5,8 @@
 // relative (force-laws.md section 8: "pure-function tests 1e-6 relative").
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 
 #include "contact_laws.hpp"
@@ -74,6 +76,45 @@ TEST(HertzMindlin, WorkedCheck_6_1_8) {
     expect_rel(rj.force_i.y, -r.force_i.y);
     expect_rel(rj.torque_i.z, r.torque_j.z);
     expect_rel(r.torque_j.z, r.torque_i.z);  // equal spheres: T_j = T_i = cross(r, F_t)
+}
+
+// Torques are r x F with each body's whole arm (contact_law_body.hpp): a
+// contact point off the normal through the centres (a non-spherical body,
+// OffsetContactGeometry) turns the normal force too. Closed form: tau_i =
+// arm_i x F_i, tau_j = arm_j x (-F_i), with arm_i = lever_i n + offset_i and
+// arm_j = -lever_j n + offset_j; the same law, the same force as without
+// the offsets. Tolerance 1e-14 relative (round-off of a few products).
+TEST(HertzMindlin, TorqueIsArmCrossForceForOffsetContactPoints) {
+    const InteractionTable table({Material{"glass", 2800.0, 4.8e10, 0.20}}, {InteractionDef{}});
+    const PairParams& p = table.get(0, 0);
+    OffsetContactGeometry g{};
+    g.normal = {0, 0, 1};
+    g.overlap = 2e-5;
+    g.contact_velocity = {0.2, -0.1, -0.3};
+    g.r_eff = 2e-3;
+    g.m_eff = 1e-4;
+    g.lever_i = 3e-3;
+    g.lever_j = 1e-3;
+    g.offset_i = {1e-3, -2e-3, 0};
+    g.offset_j = {-5e-4, 1e-3, 0};
+    Vec3 xi{}, xi_sphere{};
+    const ContactResult r =
+        ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(p, g, 1e-6, {}, xi);
+    const ContactGeometry& sphere = g;  // the same contact without the offsets
+    const ContactResult r0 = ContactLaw<NormalLaw::HertzMindlin, RollingLaw::None>::apply(
+        p, sphere, 1e-6, {}, xi_sphere);
+    EXPECT_EQ(std::memcmp(&r.force_i, &r0.force_i, sizeof(Vec3)), 0);
+    const Vec3 arm_i = g.lever_i * g.normal + g.offset_i;
+    const Vec3 arm_j = -g.lever_j * g.normal + g.offset_j;
+    const Vec3 t_i = cross(arm_i, r.force_i), t_j = cross(arm_j, -r.force_i);
+    const double scale = norm(r.force_i) * 3e-3;
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(r.torque_i[k], t_i[k], 1e-14 * scale) << k;
+        EXPECT_NEAR(r.torque_j[k], t_j[k], 1e-14 * scale) << k;
+    }
+    // The normal force has a lever through the offsets: the torque differs
+    // from the sphere's by offset x F.
+    EXPECT_GT(norm(r.torque_i - r0.torque_i), 1e-3 * norm(r0.torque_i));
 }
 
 // force-laws.md 6.1.4 steps 3-4 with Grist's spring rule at the limit
