@@ -26,21 +26,29 @@ struct ParticleRows {
     std::vector<std::uint32_t> entry;
 };
 
-struct PairContacts {
-    // Particle indices; the pair is oriented so that id[i] < id[j], and the
-    // history is stored from i's side (force-laws.md section 5).
-    std::vector<std::uint32_t> i, j;
+// What every contact list keeps per contact for its laws, in law batches:
+// the history a contact carries from step to step (the tangential spring
+// and the extra state of the laws that keep one) and the per-contact
+// constants. One type for pair and analytic-wall lists, so one routine
+// saves and carries their history across a rebuild (System::rebuild).
+struct LawHistory {
     std::vector<Vec3> xi;                 // tangential spring displacement, m
     std::vector<LinearCoefficients> lin;  // linear-law batches only, offset by linear_base
     std::uint32_t linear_base = 0;
     // Extra per-contact history, sized only for the batches of the laws that
     // keep it (contact_laws.hpp, force-laws.md section 5) and offset like lin:
-    // hysteretic normal state, EPSD rolling spring (N m, from i's side).
+    // the laws' normal state, EPSD's rolling spring (N m, from i's side).
     std::vector<NormalState> normal_state;
     std::uint32_t normal_state_base = 0;
     std::vector<Vec3> rolling_spring;
     std::uint32_t rolling_base = 0;
-    LawRanges law_begin{};
+    LawRanges law_begin{};  // batch L is [law_begin[L], law_begin[L + 1])
+};
+
+struct PairContacts : LawHistory {
+    // Particle indices; the pair is oriented so that id[i] < id[j], and the
+    // history is stored from i's side (force-laws.md section 5).
+    std::vector<std::uint32_t> i, j;
     // Inside each law batch the pairs are grouped by layer (cell slabs across
     // the grid's longest axis; a pair belongs to the lower layer of its two
     // particles): group (law, layer) is [layer_begin[law * layers + layer],
@@ -62,18 +70,10 @@ struct PairContacts {
     std::size_t size() const { return i.size(); }
 };
 
-struct WallContacts {
+struct WallContacts : LawHistory {
     std::vector<std::uint32_t> particle;
     std::vector<std::uint16_t> wall;
     std::vector<std::uint8_t> feature;
-    std::vector<Vec3> xi;
-    std::vector<LinearCoefficients> lin;
-    std::uint32_t linear_base = 0;
-    std::vector<NormalState> normal_state;  // as in PairContacts
-    std::uint32_t normal_state_base = 0;
-    std::vector<Vec3> rolling_spring;
-    std::uint32_t rolling_base = 0;
-    LawRanges law_begin{};
     std::vector<Vec3> force, torque;
     std::vector<double> overlap;
     std::vector<ContactAudit> audit;  // energy audit only (else empty), one per slot

@@ -57,26 +57,72 @@ void size_for_batches(std::vector<T>& values, std::uint32_t& base, const LawRang
     values.assign(static_cast<std::size_t>(hi - lo) * per_entry, T{});
 }
 
-// Saves the non-zero entries of a law-only history array (entry k of the
-// array is list entry base + k) under (key_a(entry), key_b(entry)). Lists
-// without such batches cost nothing.
-template <class T, class KeyA, class KeyB>
-void save_law_history(KeyedValues<T>& out, std::size_t id_count, const std::vector<T>& values,
-                      std::uint32_t base, KeyA key_a, KeyB key_b) {
-    if (values.empty()) return;
+constexpr std::uint64_t wall_key(std::uint16_t wall, std::uint8_t feature) {
+    return (static_cast<std::uint64_t>(wall) << 8) | feature;
+}
+
+// The stable key of contact k of a list: (particle id, partner id) for
+// pairs, (particle id, wall and feature) for analytic-wall contacts.
+using ContactKey = std::pair<std::uint64_t, std::uint64_t>;
+auto pair_key(const ParticleStore& P, const PairContacts& C) {
+    return [&](std::size_t k) -> ContactKey { return {P.id[C.i[k]], P.id[C.j[k]]}; };
+}
+auto wall_contact_key(const ParticleStore& P, const WallContacts& W) {
+    return [&](std::size_t k) -> ContactKey {
+        return {P.id[W.particle[k]], wall_key(W.wall[k], W.feature[k])};
+    };
+}
+
+// A list's live history (LawHistory: the spring and the laws' extra state)
+// saved under its contacts' stable keys before a rebuild.
+struct SavedHistory {
+    KeyedHistory xi;
+    KeyedValues<NormalState> normal_state;
+    KeyedValues<Vec3> rolling_spring;
+};
+
+// Saves the non-zero entries of values[k] (list entry base + k) under key(base + k).
+template <class T, class Key>
+void save_entries(KeyedValues<T>& out, std::size_t id_count, const std::vector<T>& values,
+                  std::uint32_t base, const Key& key) {
     std::vector<std::uint64_t> a, b;
     std::vector<T> kept;
     for (std::size_t k = 0; k < values.size(); ++k) {
         if (is_zero(values[k])) continue;
-        a.push_back(key_a(base + k));
-        b.push_back(key_b(base + k));
+        const ContactKey c = key(base + k);
+        a.push_back(c.first);
+        b.push_back(c.second);
         kept.push_back(values[k]);
     }
     out.build(id_count, a, b, kept);
 }
 
-constexpr std::uint64_t wall_key(std::uint16_t wall, std::uint8_t feature) {
-    return (static_cast<std::uint64_t>(wall) << 8) | feature;
+// One routine for every list's history: saved by stable key before the
+// rebuild (save_history), found again for each contact of the new list
+// (carry_history); what is not found starts at zero.
+template <class Key>
+SavedHistory save_history(const LawHistory& L, std::size_t id_count, const Key& key) {
+    SavedHistory h;
+    save_entries(h.xi, id_count, L.xi, 0, key);
+    if (!L.normal_state.empty())
+        save_entries(h.normal_state, id_count, L.normal_state, L.normal_state_base, key);
+    if (!L.rolling_spring.empty())
+        save_entries(h.rolling_spring, id_count, L.rolling_spring, L.rolling_base, key);
+    return h;
+}
+template <class T, class Key>
+void carry_entries(std::vector<T>& values, std::uint32_t base, const KeyedValues<T>& saved,
+                   const Key& key) {
+    for (std::size_t k = 0; k < values.size(); ++k) {
+        const ContactKey c = key(base + k);
+        values[k] = saved.find(c.first, c.second);
+    }
+}
+template <class Key>
+void carry_history(LawHistory& L, const SavedHistory& h, const Key& key) {
+    carry_entries(L.xi, 0, h.xi, key);
+    carry_entries(L.normal_state, L.normal_state_base, h.normal_state, key);
+    carry_entries(L.rolling_spring, L.rolling_base, h.rolling_spring, key);
 }
 
 }  // namespace
@@ -323,50 +369,9 @@ void System::rebuild(bool resort) {
 
     // 1. Save the live history under stable ids.
     const std::size_t id_count = static_cast<std::size_t>(next_id_);
-    KeyedHistory pair_history, wall_history;
-    {
-        std::vector<std::uint64_t> a, b;
-        std::vector<Vec3> values;
-        for (std::size_t k = 0; k < pairs_.size(); ++k) {
-            if (norm2(pairs_.xi[k]) == 0.0) continue;
-            a.push_back(P.id[pairs_.i[k]]);
-            b.push_back(P.id[pairs_.j[k]]);
-            values.push_back(pairs_.xi[k]);
-        }
-        pair_history.build(id_count, a, b, values);
-        a.clear();
-        b.clear();
-        values.clear();
-        for (std::size_t k = 0; k < wall_contacts_.size(); ++k) {
-            if (norm2(wall_contacts_.xi[k]) == 0.0) continue;
-            a.push_back(P.id[wall_contacts_.particle[k]]);
-            b.push_back(wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
-            values.push_back(wall_contacts_.xi[k]);
-        }
-        wall_history.build(id_count, a, b, values);
-    }
-    // The laws' extra state (hysteretic normal state, EPSD rolling spring),
-    // keyed like xi; only lists holding such batches have entries.
-    KeyedValues<NormalState> pair_state, wall_state;
-    KeyedValues<Vec3> pair_rolling, wall_rolling;
-    {
-        auto pair_a = [&](std::size_t k) -> std::uint64_t { return P.id[pairs_.i[k]]; };
-        auto pair_b = [&](std::size_t k) -> std::uint64_t { return P.id[pairs_.j[k]]; };
-        auto wall_a = [&](std::size_t k) -> std::uint64_t {
-            return P.id[wall_contacts_.particle[k]];
-        };
-        auto wall_b = [&](std::size_t k) {
-            return wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]);
-        };
-        save_law_history(pair_state, id_count, pairs_.normal_state, pairs_.normal_state_base,
-                         pair_a, pair_b);
-        save_law_history(pair_rolling, id_count, pairs_.rolling_spring, pairs_.rolling_base, pair_a,
-                         pair_b);
-        save_law_history(wall_state, id_count, wall_contacts_.normal_state,
-                         wall_contacts_.normal_state_base, wall_a, wall_b);
-        save_law_history(wall_rolling, id_count, wall_contacts_.rolling_spring,
-                         wall_contacts_.rolling_base, wall_a, wall_b);
-    }
+    const SavedHistory pair_history = save_history(pairs_, id_count, pair_key(P, pairs_));
+    const SavedHistory wall_history =
+        save_history(wall_contacts_, id_count, wall_contact_key(P, wall_contacts_));
     const MeshHistory mesh_history = save_mesh_history();
 
     // 2. Remove particles that left the domain.
@@ -461,32 +466,8 @@ void System::rebuild(bool resort) {
     build_mesh_contacts();
 
     // 5. Carry history by stable ids.
-    for (std::size_t k = 0; k < pairs_.size(); ++k)
-        pairs_.xi[k] = pair_history.find(P.id[pairs_.i[k]], P.id[pairs_.j[k]]);
-    for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
-        wall_contacts_.xi[k] =
-            wall_history.find(P.id[wall_contacts_.particle[k]],
-                              wall_key(wall_contacts_.wall[k], wall_contacts_.feature[k]));
-    for (std::size_t k = 0; k < pairs_.normal_state.size(); ++k) {
-        const std::size_t e = pairs_.normal_state_base + k;
-        pairs_.normal_state[k] = pair_state.find(P.id[pairs_.i[e]], P.id[pairs_.j[e]]);
-    }
-    for (std::size_t k = 0; k < pairs_.rolling_spring.size(); ++k) {
-        const std::size_t e = pairs_.rolling_base + k;
-        pairs_.rolling_spring[k] = pair_rolling.find(P.id[pairs_.i[e]], P.id[pairs_.j[e]]);
-    }
-    for (std::size_t k = 0; k < wall_contacts_.normal_state.size(); ++k) {
-        const std::size_t e = wall_contacts_.normal_state_base + k;
-        wall_contacts_.normal_state[k] =
-            wall_state.find(P.id[wall_contacts_.particle[e]],
-                            wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
-    }
-    for (std::size_t k = 0; k < wall_contacts_.rolling_spring.size(); ++k) {
-        const std::size_t e = wall_contacts_.rolling_base + k;
-        wall_contacts_.rolling_spring[k] =
-            wall_rolling.find(P.id[wall_contacts_.particle[e]],
-                              wall_key(wall_contacts_.wall[e], wall_contacts_.feature[e]));
-    }
+    carry_history(pairs_, pair_history, pair_key(P, pairs_));
+    carry_history(wall_contacts_, wall_history, wall_contact_key(P, wall_contacts_));
 
     carry_mesh_history(mesh_history);
     bonds.resolve(P);  // bonds follow their particles' new indices
