@@ -205,7 +205,7 @@ TEST(SimdKernels, EveryLawEqualsScalarBitwise) {
 // AVX-512 kernels, on 1 and 2 threads, for Hertz-Mindlin, the linear spring,
 // the hysteretic spring and Rocky's hysteresis.
 std::vector<double> run_bed(bool simd, int threads, const LawSpec& spec, int particles = 1500,
-                            int steps = 400) {
+                            int steps = 400, bool mesh_floor = false) {
     const std::vector<Material> mats = {{"a", 2500.0, 5e6, 0.45}, {"b", 7800.0, 2e7, 0.3}};
     InteractionDef d;
     d.restitution = 0.3;
@@ -228,12 +228,25 @@ std::vector<double> run_bed(bool simd, int threads, const LawSpec& spec, int par
     }
     s.walls.push_back(Wall::box("box", {0, 0, 0}, {0.0205, 0.0205, 0.1}));
     s.walls.back().material = 0;
+    if (mesh_floor) {
+        // A tiled mesh floor just above the box's floor, tilted a little so
+        // that beads meet its faces, edges and vertices (the mesh pass).
+        const Mat3 tilt = rotation_about_axis(Vec3{1, 1, 0}, 0.05);
+        s.walls.push_back(Wall::triangle_mesh("floor", testing::tiled_square(0.0102, 8), tilt,
+                                              Vec3{0.01025, 0.01025, 0.0011}));
+        s.walls.back().material = 1;
+    }
     s.initialize();
     omp_set_num_threads(threads);
     std::size_t contacts = 0;
+    std::size_t mesh_contacts = 0;
     for (int k = 0; k < steps; ++k) {
         EXPECT_TRUE(s.step());
         contacts += s.active_pair_contacts();
+        for (std::uint8_t live : s.mesh_contacts().live) mesh_contacts += live;
+    }
+    if (mesh_floor) {
+        EXPECT_GT(mesh_contacts, static_cast<std::size_t>(steps) * 20);
     }
     // A bed in contact, not a free fall.
     EXPECT_GT(contacts, static_cast<std::size_t>(steps) * static_cast<std::size_t>(particles) / 5);
@@ -262,15 +275,15 @@ TEST(SimdKernels, WholeRunSameBitsWithAndWithoutSimdOnOneAndTwoThreads) {
     omp_set_num_threads(omp_get_num_procs());
 }
 
-// Every law through the whole step (pairs and the box's walls, history
-// carried across neighbour rebuilds): a smaller bed with and without the
-// AVX-512 kernels, bitwise.
+// Every law through the whole step (pairs, the box's walls and a mesh
+// floor, history carried across neighbour rebuilds and handed over between
+// triangles): a smaller bed with and without the AVX-512 kernels, bitwise.
 TEST(SimdKernels, WholeRunOfEveryLawSameBitsWithAndWithoutSimd) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
     omp_set_num_threads(1);
     for (const LawSpec& spec : kLawSpecs) {
-        const std::vector<double> reference = run_bed(false, 1, spec, 400, 150);
-        const std::vector<double> other = run_bed(true, 1, spec, 400, 150);
+        const std::vector<double> reference = run_bed(false, 1, spec, 400, 150, true);
+        const std::vector<double> other = run_bed(true, 1, spec, 400, 150, true);
         ASSERT_EQ(reference.size(), other.size());
         EXPECT_EQ(std::memcmp(reference.data(), other.data(), reference.size() * sizeof(double)), 0)
             << spec.name;
