@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "cell_grid.hpp"
+#include "parallel.hpp"
 
 namespace grist {
 
@@ -233,71 +234,78 @@ void BondStore::apply(ParticleStore& P, double dt, bool parallel, double* broken
     const Vec3* w = P.angular_velocity.data();
     const double* rad = P.radius.data();
     std::size_t breaks = 0;
-#pragma omp parallel for schedule(static) reduction(+ : breaks) if (parallel)
-    for (std::size_t k = 0; k < nb; ++k) {
-        const std::uint32_t a = i[k], b = j[k];
-        const BondParams& bp = params_[pair[k]];
-        // Geometry (force-laws.md section 1): n from i to j, lever arms to
-        // the contact point R - delta/2 (delta < 0 across a gap).
-        const Vec3 d = x[b] - x[a];
-        const double dist = norm(d);
-        const Vec3 n = dist > 0.0 ? (1.0 / dist) * d : Vec3{1, 0, 0};
-        const double delta = rad[a] + rad[b] - dist;
-        const Vec3 r_ic = (rad[a] - 0.5 * delta) * n;
-        const Vec3 r_jc = -(rad[b] - 0.5 * delta) * n;
-        // 6.5: motion of j relative to i at the bond.
-        const Vec3 v_rel = (v[b] + cross(w[b], r_jc)) - (v[a] + cross(w[a], r_ic));
-        const Vec3 w_rel = w[b] - w[a];
-        const double v_n = dot(v_rel, n);
-        const Vec3 v_t = v_rel - v_n * n;
-        const double w_n = dot(w_rel, n);
-        const Vec3 w_t = w_rel - w_n * n;
-        const double rb = radius[k];
-        const double area = bond_area(rb);
-        const double polar = bond_polar_moment(rb);
-        // 6.5 incremental update; the vector parts first rotate into the
-        // current tangent plane (section 5 rule 2).
-        normal_force[k] += -bp.normal_stiffness * area * v_n * dt;
-        shear_force[k] =
-            to_tangent_plane(shear_force[k], n) - (bp.shear_stiffness * area * dt) * v_t;
-        twist_moment[k] += -bp.shear_stiffness * polar * w_n * dt;
-        bending_moment[k] =
-            to_tangent_plane(bending_moment[k], n) - (bp.normal_stiffness * 0.5 * polar * dt) * w_t;
-        // 6.5 breakage: sigma = -f_n/A + 2 |M_t| R_B / J, tau = |F_t|/A + |m_n| R_B / J.
-        const double sigma = -normal_force[k] / area + 2.0 * norm(bending_moment[k]) * rb / polar;
-        const double tau = norm(shear_force[k]) / area + std::fabs(twist_moment[k]) * rb / polar;
-        normal_stress[k] = sigma;
-        shear_stress[k] = tau;
-        const bool broken = sigma >= bp.normal_strength || tau >= bp.shear_strength;
-        broke_[k] = broken;
-        breaks += broken;
-        // 6.5 torques: the couple of the bond force about each centre plus
-        // the bond moments; j receives F and M, i the opposite.
-        const Vec3 force = normal_force[k] * n + shear_force[k];
-        const Vec3 moment = twist_moment[k] * n + bending_moment[k];
-        force_j_[k] = force;
-        torque_j_[k] = cross(r_jc, force) + moment;
-        torque_i_[k] = cross(r_ic, -force) - moment;
-    }
+    parallel_region(parallel, [&] {
+        const double step = dt;  // a copy: stores into the bond arrays could alias a reference
+#pragma omp for schedule(static) reduction(+ : breaks)
+        for (std::size_t k = 0; k < nb; ++k) {
+            const std::uint32_t a = i[k], b = j[k];
+            const BondParams& bp = params_[pair[k]];
+            // Geometry (force-laws.md section 1): n from i to j, lever arms to
+            // the contact point R - delta/2 (delta < 0 across a gap).
+            const Vec3 d = x[b] - x[a];
+            const double dist = norm(d);
+            const Vec3 n = dist > 0.0 ? (1.0 / dist) * d : Vec3{1, 0, 0};
+            const double delta = rad[a] + rad[b] - dist;
+            const Vec3 r_ic = (rad[a] - 0.5 * delta) * n;
+            const Vec3 r_jc = -(rad[b] - 0.5 * delta) * n;
+            // 6.5: motion of j relative to i at the bond.
+            const Vec3 v_rel = (v[b] + cross(w[b], r_jc)) - (v[a] + cross(w[a], r_ic));
+            const Vec3 w_rel = w[b] - w[a];
+            const double v_n = dot(v_rel, n);
+            const Vec3 v_t = v_rel - v_n * n;
+            const double w_n = dot(w_rel, n);
+            const Vec3 w_t = w_rel - w_n * n;
+            const double rb = radius[k];
+            const double area = bond_area(rb);
+            const double polar = bond_polar_moment(rb);
+            // 6.5 incremental update; the vector parts first rotate into the
+            // current tangent plane (section 5 rule 2).
+            normal_force[k] += -bp.normal_stiffness * area * v_n * step;
+            shear_force[k] =
+                to_tangent_plane(shear_force[k], n) - (bp.shear_stiffness * area * step) * v_t;
+            twist_moment[k] += -bp.shear_stiffness * polar * w_n * step;
+            bending_moment[k] = to_tangent_plane(bending_moment[k], n) -
+                                (bp.normal_stiffness * 0.5 * polar * step) * w_t;
+            // 6.5 breakage: sigma = -f_n/A + 2 |M_t| R_B / J, tau = |F_t|/A + |m_n| R_B / J.
+            const double sigma =
+                -normal_force[k] / area + 2.0 * norm(bending_moment[k]) * rb / polar;
+            const double tau =
+                norm(shear_force[k]) / area + std::fabs(twist_moment[k]) * rb / polar;
+            normal_stress[k] = sigma;
+            shear_stress[k] = tau;
+            const bool broken = sigma >= bp.normal_strength || tau >= bp.shear_strength;
+            broke_[k] = broken;
+            breaks += broken;
+            // 6.5 torques: the couple of the bond force about each centre plus
+            // the bond moments; j receives F and M, i the opposite.
+            const Vec3 force = normal_force[k] * n + shear_force[k];
+            const Vec3 moment = twist_moment[k] * n + bending_moment[k];
+            force_j_[k] = force;
+            torque_j_[k] = cross(r_jc, force) + moment;
+            torque_i_[k] = cross(r_ic, -force) - moment;
+        }
+    });
     // Each particle adds its intact bonds in bond order.
     Vec3* f = P.force.data();
     Vec3* t = P.torque.data();
     const std::size_t rows = row_.size() - 1;
-#pragma omp parallel for schedule(static) if (parallel)
-    for (std::size_t p = 0; p < rows; ++p) {
-        for (std::uint32_t r = row_[p]; r < row_[p + 1]; ++r) {
-            const std::uint32_t e = entry_[r];
-            const std::uint32_t k = e >> 1;
-            if (broke_[k]) continue;
-            if (e & 1u) {
-                f[p] += force_j_[k];
-                t[p] += torque_j_[k];
-            } else {
-                f[p] -= force_j_[k];
-                t[p] += torque_i_[k];
+    parallel_region(parallel, [&] {
+#pragma omp for schedule(static)
+        for (std::size_t p = 0; p < rows; ++p) {
+            for (std::uint32_t r = row_[p]; r < row_[p + 1]; ++r) {
+                const std::uint32_t e = entry_[r];
+                const std::uint32_t k = e >> 1;
+                if (broke_[k]) continue;
+                if (e & 1u) {
+                    f[p] += force_j_[k];
+                    t[p] += torque_j_[k];
+                } else {
+                    f[p] -= force_j_[k];
+                    t[p] += torque_i_[k];
+                }
             }
         }
-    }
+    });
     if (breaks) {
         if (broken_energy)
             for (std::size_t k = 0; k < nb; ++k)

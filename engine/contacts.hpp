@@ -20,6 +20,21 @@ namespace grist {
 // [begin[L], begin[L+1]).
 using LawRanges = std::array<std::uint32_t, kLawCount + 1>;
 
+// The laws whose batch is not empty, in law order. It is set together with
+// its LawRanges at every rebuild, so the per-step passes visit only those
+// batches instead of testing all kLawCount ranges of each list on every step.
+struct LawList {
+    std::array<std::uint8_t, kLawCount> ids{};
+    int size = 0;
+    void assign(const LawRanges& begin) {
+        size = 0;
+        for (int l = 0; l < kLawCount; ++l)
+            if (begin[l] < begin[l + 1]) ids[size++] = static_cast<std::uint8_t>(l);
+    }
+    const std::uint8_t* begin() const { return ids.data(); }
+    const std::uint8_t* end() const { return ids.data() + size; }
+};
+
 // Compressed rows: for particle p the entries entry[row[p] .. row[p+1]).
 struct ParticleRows {
     std::vector<std::uint32_t> row;
@@ -41,6 +56,7 @@ struct PairContacts {
     std::vector<Vec3> rolling_spring;
     std::uint32_t rolling_base = 0;
     LawRanges law_begin{};
+    LawList laws;  // the non-empty batches of law_begin
     // Inside each law batch the pairs are grouped by layer (cell slabs across
     // the grid's longest axis; a pair belongs to the lower layer of its two
     // particles): group (law, layer) is [layer_begin[law * layers + layer],
@@ -74,6 +90,7 @@ struct WallContacts {
     std::vector<Vec3> rolling_spring;
     std::uint32_t rolling_base = 0;
     LawRanges law_begin{};
+    LawList laws;  // the non-empty batches of law_begin
     std::vector<Vec3> force, torque;
     std::vector<double> overlap;
     std::vector<ContactAudit> audit;  // energy audit only (else empty), one per slot
@@ -140,6 +157,7 @@ struct MeshContacts {
     std::vector<Vec3> rolling_spring;
     std::uint32_t rolling_base = 0;
     LawRanges law_begin{};
+    LawList laws;                    // the non-empty batches of law_begin
     std::vector<std::uint8_t> live;  // contacts in slots [0, live) of each group
     // Per slot.
     std::vector<Vec3> xi;         // tangential spring, m

@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include "contact_kernels.hpp"
+#include "parallel.hpp"
 #include "system.hpp"
 
 namespace grist {
@@ -86,38 +87,41 @@ void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parall
     const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(law) * C.layers;
     const std::uint32_t* count = C.layer_touching.data() + static_cast<std::size_t>(law) * C.layers;
     for (int phase = 0; phase < 2; ++phase) {
-#pragma omp parallel for schedule(dynamic, 1) if (parallel)
-        for (int layer = phase; layer < layers; layer += 2) {
-            const std::uint32_t lo = begin[layer], hi = lo + count[layer];
-            for (std::uint32_t m = lo; m < hi; ++m) {
-                const std::uint32_t e = C.touching[m];
-                const double overlap = C.overlap[e];
-                if (!(overlap > 0.0)) continue;  // a range law's pair at a gap
-                const std::uint32_t i = C.i[e], j = C.j[e];
-                const PairParams& pp = c.table.get(P.material[i], P.material[j]);
-                const ContactGeometry g =
-                    normal_geometry(overlap, P.radius[i], P.radius[j], P.mass[i], P.mass[j]);
-                LinearCoefficients lin{};
-                if constexpr (Law::normal_law == NormalLaw::LinearSpring)
-                    lin = C.lin[e - C.linear_base];
-                NormalState state{};
-                if constexpr (Law::has_normal_state)
-                    state = C.normal_state[e - C.normal_state_base];
-                double a;
-                if constexpr (Rule == HeatContactRadius::Harmonic)
-                    a = contact_radius_at_r_eff<Law>(pp, g, lin, state);
-                else
-                    a = heat_contact_radius(elastic_normal_force<Law>(pp, g, lin, state),
-                                            heat_pair_radius(Rule, g.radius_i, g.radius_j),
-                                            pp.e_star);
-                const double h = conductance_for_radius<M>(k[P.material[i]], k[P.material[j]], a);
-                const double q = h * (T[j] - T[i]);  // Q_12 = h_c (T_2 - T_1), into i (6.6.1)
-                c.flow[i] += q;
-                c.flow[j] -= q;
-                c.conductance[i] += h;
-                c.conductance[j] += h;
+        parallel_region(parallel, [&] {
+#pragma omp for schedule(dynamic, 1)
+            for (int layer = phase; layer < layers; layer += 2) {
+                const std::uint32_t lo = begin[layer], hi = lo + count[layer];
+                for (std::uint32_t m = lo; m < hi; ++m) {
+                    const std::uint32_t e = C.touching[m];
+                    const double overlap = C.overlap[e];
+                    if (!(overlap > 0.0)) continue;  // a range law's pair at a gap
+                    const std::uint32_t i = C.i[e], j = C.j[e];
+                    const PairParams& pp = c.table.get(P.material[i], P.material[j]);
+                    const ContactGeometry g =
+                        normal_geometry(overlap, P.radius[i], P.radius[j], P.mass[i], P.mass[j]);
+                    LinearCoefficients lin{};
+                    if constexpr (Law::normal_law == NormalLaw::LinearSpring)
+                        lin = C.lin[e - C.linear_base];
+                    NormalState state{};
+                    if constexpr (Law::has_normal_state)
+                        state = C.normal_state[e - C.normal_state_base];
+                    double a;
+                    if constexpr (Rule == HeatContactRadius::Harmonic)
+                        a = contact_radius_at_r_eff<Law>(pp, g, lin, state);
+                    else
+                        a = heat_contact_radius(elastic_normal_force<Law>(pp, g, lin, state),
+                                                heat_pair_radius(Rule, g.radius_i, g.radius_j),
+                                                pp.e_star);
+                    const double h =
+                        conductance_for_radius<M>(k[P.material[i]], k[P.material[j]], a);
+                    const double q = h * (T[j] - T[i]);  // Q_12 = h_c (T_2 - T_1), into i (6.6.1)
+                    c.flow[i] += q;
+                    c.flow[j] -= q;
+                    c.conductance[i] += h;
+                    c.conductance[j] += h;
+                }
             }
-        }
+        });
     }
 }
 
@@ -142,21 +146,25 @@ template <class Law, HeatModel M>
 void wall_pass(const PassContext& c, const WallContacts& W, std::uint32_t lo, std::uint32_t hi,
                double* heat, double* conductance, bool parallel) {
     const ParticleStore& P = c.P;
-#pragma omp parallel for schedule(static) if (parallel)
-    for (std::uint32_t e = lo; e < hi; ++e) {
-        heat[e] = conductance[e] = 0.0;
-        const std::size_t w = W.wall[e];
-        const double overlap = W.overlap[e];
-        if (!(overlap > 0.0) || !c.heat.wall_fixed(w)) continue;
-        const std::uint32_t p = W.particle[e];
-        LinearCoefficients lin{};
-        if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = W.lin[e - W.linear_base];
-        NormalState state{};
-        if constexpr (Law::has_normal_state) state = W.normal_state[e - W.normal_state_base];
-        const double h = wall_conductance<Law, M>(c, p, c.walls[w].material, overlap, lin, state);
-        heat[e] = h * (c.heat.wall_temperature[w] - P.temperature[p]);
-        conductance[e] = h;
-    }
+    parallel_region(parallel, [&] {
+#pragma omp for schedule(static)
+        for (std::uint32_t e = lo; e < hi; ++e) {
+            heat[e] = conductance[e] = 0.0;
+            const std::size_t w = W.wall[e];
+            const double overlap = W.overlap[e];
+            if (!(overlap > 0.0) || !c.heat.wall_fixed(w)) continue;
+            const std::uint32_t p = W.particle[e];
+            LinearCoefficients lin{};
+            if constexpr (Law::normal_law == NormalLaw::LinearSpring)
+                lin = W.lin[e - W.linear_base];
+            NormalState state{};
+            if constexpr (Law::has_normal_state) state = W.normal_state[e - W.normal_state_base];
+            const double h =
+                wall_conductance<Law, M>(c, p, c.walls[w].material, overlap, lin, state);
+            heat[e] = h * (c.heat.wall_temperature[w] - P.temperature[p]);
+            conductance[e] = h;
+        }
+    });
 }
 
 // Mesh groups [lo, hi) of law Law: each live slot conducts like an analytic
@@ -165,33 +173,36 @@ template <class Law, HeatModel M>
 void mesh_pass(const PassContext& c, const MeshContacts& G, std::uint32_t lo, std::uint32_t hi,
                double* heat, double* conductance, bool parallel) {
     const ParticleStore& P = c.P;
-#pragma omp parallel for schedule(static) if (parallel)
-    for (std::uint32_t grp = lo; grp < hi; ++grp) {
-        heat[grp] = conductance[grp] = 0.0;
-        const std::size_t w = G.wall[grp];
-        if (!c.heat.wall_fixed(w)) continue;
-        const std::uint32_t p = G.particle[grp];
-        const std::uint16_t wm = c.walls[w].material;
-        LinearCoefficients lin{};
-        if constexpr (Law::normal_law == NormalLaw::LinearSpring) lin = G.lin[grp - G.linear_base];
-        const double t_w = c.heat.wall_temperature[w];
-        double q_sum = 0.0, h_sum = 0.0;
-        for (int s = 0; s < G.live[grp]; ++s) {
-            const std::size_t slot = static_cast<std::size_t>(grp) * kMeshSlots + s;
-            const double overlap = G.overlap[slot];
-            if (!(overlap > 0.0)) continue;
-            NormalState state{};
-            if constexpr (Law::has_normal_state)
-                state = G.normal_state[static_cast<std::size_t>(grp - G.normal_state_base) *
-                                           kMeshSlots +
-                                       s];
-            const double h = wall_conductance<Law, M>(c, p, wm, overlap, lin, state);
-            q_sum += h * (t_w - P.temperature[p]);
-            h_sum += h;
+    parallel_region(parallel, [&] {
+#pragma omp for schedule(static)
+        for (std::uint32_t grp = lo; grp < hi; ++grp) {
+            heat[grp] = conductance[grp] = 0.0;
+            const std::size_t w = G.wall[grp];
+            if (!c.heat.wall_fixed(w)) continue;
+            const std::uint32_t p = G.particle[grp];
+            const std::uint16_t wm = c.walls[w].material;
+            LinearCoefficients lin{};
+            if constexpr (Law::normal_law == NormalLaw::LinearSpring)
+                lin = G.lin[grp - G.linear_base];
+            const double t_w = c.heat.wall_temperature[w];
+            double q_sum = 0.0, h_sum = 0.0;
+            for (int s = 0; s < G.live[grp]; ++s) {
+                const std::size_t slot = static_cast<std::size_t>(grp) * kMeshSlots + s;
+                const double overlap = G.overlap[slot];
+                if (!(overlap > 0.0)) continue;
+                NormalState state{};
+                if constexpr (Law::has_normal_state)
+                    state = G.normal_state[static_cast<std::size_t>(grp - G.normal_state_base) *
+                                               kMeshSlots +
+                                           s];
+                const double h = wall_conductance<Law, M>(c, p, wm, overlap, lin, state);
+                q_sum += h * (t_w - P.temperature[p]);
+                h_sum += h;
+            }
+            heat[grp] = q_sum;
+            conductance[grp] = h_sum;
         }
-        heat[grp] = q_sum;
-        conductance[grp] = h_sum;
-    }
+    });
 }
 
 template <HeatModel M>
@@ -199,32 +210,29 @@ void all_contacts(const PassContext& c, const System& s, bool parallel,
                   std::vector<double>& wall_heat, std::vector<double>& wall_conductance,
                   std::vector<double>& mesh_heat, std::vector<double>& mesh_conductance) {
     const PairContacts& C = s.pairs();
-    for (int l = 0; l < kLawCount; ++l)
-        if (C.law_begin[l] < C.law_begin[l + 1])
-            with_law(static_cast<LawId>(l), [&]<class Law>() {
-                if (c.heat.radius_rule == HeatContactRadius::Harmonic)
-                    pair_pass<Law, M, HeatContactRadius::Harmonic>(c, C, l, parallel);
-                else
-                    pair_pass<Law, M, HeatContactRadius::GeometricMean>(c, C, l, parallel);
-            });
+    for (const int l : C.laws)
+        with_law(static_cast<LawId>(l), [&]<class Law>() {
+            if (c.heat.radius_rule == HeatContactRadius::Harmonic)
+                pair_pass<Law, M, HeatContactRadius::Harmonic>(c, C, l, parallel);
+            else
+                pair_pass<Law, M, HeatContactRadius::GeometricMean>(c, C, l, parallel);
+        });
     const WallContacts& W = s.wall_contacts();
     wall_heat.resize(W.size());
     wall_conductance.resize(W.size());
-    for (int l = 0; l < kLawCount; ++l)
-        if (W.law_begin[l] < W.law_begin[l + 1])
-            with_law(static_cast<LawId>(l), [&]<class Law>() {
-                wall_pass<Law, M>(c, W, W.law_begin[l], W.law_begin[l + 1], wall_heat.data(),
-                                  wall_conductance.data(), parallel);
-            });
+    for (const int l : W.laws)
+        with_law(static_cast<LawId>(l), [&]<class Law>() {
+            wall_pass<Law, M>(c, W, W.law_begin[l], W.law_begin[l + 1], wall_heat.data(),
+                              wall_conductance.data(), parallel);
+        });
     const MeshContacts& G = s.mesh_contacts();
     mesh_heat.resize(G.size());
     mesh_conductance.resize(G.size());
-    for (int l = 0; l < kLawCount; ++l)
-        if (G.law_begin[l] < G.law_begin[l + 1])
-            with_law(static_cast<LawId>(l), [&]<class Law>() {
-                mesh_pass<Law, M>(c, G, G.law_begin[l], G.law_begin[l + 1], mesh_heat.data(),
-                                  mesh_conductance.data(), parallel);
-            });
+    for (const int l : G.laws)
+        with_law(static_cast<LawId>(l), [&]<class Law>() {
+            mesh_pass<Law, M>(c, G, G.law_begin[l], G.law_begin[l + 1], mesh_heat.data(),
+                              mesh_conductance.data(), parallel);
+        });
 }
 
 }  // namespace
@@ -249,23 +257,26 @@ bool HeatConduction::conduct(System& s, bool parallel) {
     const double dt = s.dt;
     double ratio = 0.0;
     int bad = 0;
-#pragma omp parallel for schedule(static) reduction(max : ratio) reduction(| : bad) if (parallel)
-    for (std::size_t p = 0; p < n; ++p) {
-        double q = P.heat_flow[p], h = conductance_sum_[p];
-        for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
-            q += wall_heat_[W.rows.entry[r]];
-            h += wall_conductance_[W.rows.entry[r]];
+    parallel_region(parallel, [&] {
+        const double step = dt;  // a copy: stores into the particle arrays could alias a reference
+#pragma omp for schedule(static) reduction(max : ratio) reduction(| : bad)
+        for (std::size_t p = 0; p < n; ++p) {
+            double q = P.heat_flow[p], h = conductance_sum_[p];
+            for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {
+                q += wall_heat_[W.rows.entry[r]];
+                h += wall_conductance_[W.rows.entry[r]];
+            }
+            for (std::uint32_t r = G.rows.row[p]; r < G.rows.row[p + 1]; ++r) {
+                q += mesh_heat_[G.rows.entry[r]];
+                h += mesh_conductance_[G.rows.entry[r]];
+            }
+            P.heat_flow[p] = q;
+            const double inv_capacity = 1.0 / (P.mass[p] * specific_heat[P.material[p]]);
+            P.temperature[p] += step * q * inv_capacity;
+            ratio = std::max(ratio, step * h * inv_capacity);
+            bad |= !std::isfinite(P.temperature[p]);
         }
-        for (std::uint32_t r = G.rows.row[p]; r < G.rows.row[p + 1]; ++r) {
-            q += mesh_heat_[G.rows.entry[r]];
-            h += mesh_conductance_[G.rows.entry[r]];
-        }
-        P.heat_flow[p] = q;
-        const double inv_capacity = 1.0 / (P.mass[p] * specific_heat[P.material[p]]);
-        P.temperature[p] += dt * q * inv_capacity;
-        ratio = std::max(ratio, dt * h * inv_capacity);
-        bad |= !std::isfinite(P.temperature[p]);
-    }
+    });
     max_step_ratio_ = std::max(max_step_ratio_, ratio);
 
     // Heat into each wall: minus what its contacts gave the particles, in list order.

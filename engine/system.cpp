@@ -10,19 +10,21 @@
 
 #include "cell_grid.hpp"
 #include "contact_kernels.hpp"
+#include "parallel.hpp"
 
 namespace grist {
 
 namespace {
 
 // Stable counting sort of entries by law; returns the permutation and fills
-// the batch ranges.
-std::vector<std::uint32_t> partition_by_law(const std::vector<std::uint8_t>& law,
-                                            LawRanges& begin) {
+// the batch ranges and the list of non-empty batches.
+std::vector<std::uint32_t> partition_by_law(const std::vector<std::uint8_t>& law, LawRanges& begin,
+                                            LawList& laws) {
     std::array<std::uint32_t, kLawCount + 1> count{};
     for (std::uint8_t l : law) ++count[l + 1];
     for (int l = 0; l < kLawCount; ++l) count[l + 1] += count[l];
     begin = count;
+    laws.assign(begin);
     std::vector<std::uint32_t> order(law.size());
     for (std::size_t k = 0; k < law.size(); ++k)
         order[count[law[k]]++] = static_cast<std::uint32_t>(k);
@@ -208,20 +210,27 @@ bool System::step() {
     // Kick (half step) and drift; track the largest displacement since the
     // last rebuild for the skin criterion.
     int bad = 0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : bad) if (parallel_)
-    for (std::size_t p = 0; p < n; ++p) {
-        const Vec3 dv = (half * im[p]) * f[p];
-        v[p] += dv;
-        hk[p] = dv;
-        w[p] += (half * ii[p]) * t[p];
-        x[p] += dt * v[p];
-        bad |= !all_finite(x[p]);
-        if (have_ref) max_d2 = std::max(max_d2, norm2(x[p] - xr[p]));
-        // The force is used up: start the next one from gravity here, which
-        // saves compute_forces a pass over the particles.
-        fw[p] = P.mass[p] * gravity;
-        tw[p] = Vec3{};
-    }
+    parallel_region(parallel_, [&] {
+        // Copies, not the captured references: a store into the particle
+        // arrays could alias those, which would reload them every iteration.
+        const double h = half, step = dt;
+        const Vec3 g = gravity;
+        const bool ref = have_ref;
+#pragma omp for schedule(static) reduction(max : max_d2) reduction(| : bad)
+        for (std::size_t p = 0; p < n; ++p) {
+            const Vec3 dv = (h * im[p]) * f[p];
+            v[p] += dv;
+            hk[p] = dv;
+            w[p] += (h * ii[p]) * t[p];
+            x[p] += step * v[p];
+            bad |= !all_finite(x[p]);
+            if (ref) max_d2 = std::max(max_d2, norm2(x[p] - xr[p]));
+            // The force is used up: start the next one from gravity here, which
+            // saves compute_forces a pass over the particles.
+            fw[p] = P.mass[p] * g;
+            tw[p] = Vec3{};
+        }
+    });
     time += dt;
     ++step_count;
     if (energy_audit) {
@@ -281,13 +290,16 @@ bool System::step() {
     tw = P.torque.data();
     im = P.inv_mass.data();
     ii = P.inv_inertia.data();
-#pragma omp parallel for schedule(static) reduction(| : bad) if (parallel_)
-    for (std::size_t p = 0; p < m; ++p) {
-        gather_wall_terms(p, fw[p], tw[p]);
-        v[p] += (half * im[p]) * fw[p];
-        w[p] += (half * ii[p]) * tw[p];
-        bad |= !(all_finite(v[p]) && all_finite(w[p]));
-    }
+    parallel_region(parallel_, [&] {
+        const double h = half;  // a copy, as in the first loop
+#pragma omp for schedule(static) reduction(| : bad)
+        for (std::size_t p = 0; p < m; ++p) {
+            gather_wall_terms(p, fw[p], tw[p]);
+            v[p] += (h * im[p]) * fw[p];
+            w[p] += (h * ii[p]) * tw[p];
+            bad |= !(all_finite(v[p]) && all_finite(w[p]));
+        }
+    });
     if (energy_audit) {
         collect_audit(true);
         audit_.kinetic = kinetic_energy();
@@ -603,27 +615,31 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     constexpr std::size_t kChunk = 256;
     const std::size_t chunks = (n + kChunk - 1) / kChunk;
     if (pair_search_scratch_.size() < chunks) pair_search_scratch_.resize(chunks);
-#pragma omp parallel for schedule(dynamic, 1) if (parallel_)
-    for (std::size_t c = 0; c < chunks; ++c) {
-        std::vector<std::uint32_t>& found = pair_search_scratch_[c];
-        found.clear();
-        for (std::size_t a = c * kChunk; a < std::min(n, (c + 1) * kChunk); ++a) {
-            const std::size_t before = found.size();
-            visit(a, [&](std::uint32_t b) { found.push_back(b); });
-            count[a + 1] = static_cast<std::uint32_t>(found.size() - before);
+    parallel_region(parallel_, [&] {
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t c = 0; c < chunks; ++c) {
+            std::vector<std::uint32_t>& found = pair_search_scratch_[c];
+            found.clear();
+            for (std::size_t a = c * kChunk; a < std::min(n, (c + 1) * kChunk); ++a) {
+                const std::size_t before = found.size();
+                visit(a, [&](std::uint32_t b) { found.push_back(b); });
+                count[a + 1] = static_cast<std::uint32_t>(found.size() - before);
+            }
         }
-    }
+    });
     for (std::size_t a = 0; a < n; ++a) count[a + 1] += count[a];
     const std::size_t total = count[n];
     std::vector<std::uint32_t> pi(total), pj(total);
-#pragma omp parallel for schedule(static) if (parallel_)
-    for (std::size_t c = 0; c < chunks; ++c) {
-        const std::vector<std::uint32_t>& found = pair_search_scratch_[c];
-        std::copy(found.begin(), found.end(), pj.begin() + count[c * kChunk]);
-        for (std::size_t a = c * kChunk; a < std::min(n, (c + 1) * kChunk); ++a)
-            std::fill(pi.begin() + count[a], pi.begin() + count[a + 1],
-                      static_cast<std::uint32_t>(a));
-    }
+    parallel_region(parallel_, [&] {
+#pragma omp for schedule(static)
+        for (std::size_t c = 0; c < chunks; ++c) {
+            const std::vector<std::uint32_t>& found = pair_search_scratch_[c];
+            std::copy(found.begin(), found.end(), pj.begin() + count[c * kChunk]);
+            for (std::size_t a = c * kChunk; a < std::min(n, (c + 1) * kChunk); ++a)
+                std::fill(pi.begin() + count[a], pi.begin() + count[a + 1],
+                          static_cast<std::uint32_t>(a));
+        }
+    });
 
     // Group by (law, layer), stable, so the generation order is kept inside
     // each group. Layers are cell slabs along the grid's longest axis; a pair
@@ -652,6 +668,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     layer_owner_.assign(static_cast<std::size_t>(kLawCount) * layers, 0);
     for (int l = 0; l <= kLawCount; ++l)
         pairs_.law_begin[l] = group_count[static_cast<std::size_t>(l) * layers];
+    pairs_.laws.assign(pairs_.law_begin);
     {
         std::vector<std::uint32_t> order(total);
         std::vector<std::uint32_t> fill(group_count.begin(), group_count.end() - 1);
@@ -708,7 +725,7 @@ void System::build_wall_contacts() {
             }
         }
     }
-    const std::vector<std::uint32_t> order = partition_by_law(law, W.law_begin);
+    const std::vector<std::uint32_t> order = partition_by_law(law, W.law_begin, W.laws);
     apply_order(particle, order);
     apply_order(wall, order);
     apply_order(feature, order);
@@ -769,8 +786,7 @@ void System::build_mesh_contacts() {
     bool any_mesh = false;
     for (const Wall& w : walls) any_mesh |= w.kind == geometry::PrimitiveKind::Mesh;
     if (any_mesh) {
-#pragma omp parallel if (parallel_)
-        {
+        parallel_region(parallel_, [&] {
             std::vector<std::uint32_t> found;
 #pragma omp for schedule(dynamic, 256)
             for (std::size_t p = 0; p < n; ++p) {
@@ -784,7 +800,7 @@ void System::build_mesh_contacts() {
                 group_count[p + 1] = groups;
                 candidate_count[p + 1] = candidates;
             }
-        }
+        });
     }
     for (std::size_t p = 0; p < n; ++p) {
         group_count[p + 1] += group_count[p];
@@ -797,8 +813,7 @@ void System::build_mesh_contacts() {
     std::vector<std::uint32_t> candidate(candidate_count[n]);
     std::vector<std::uint8_t> law(groups);
     if (groups > 0) {
-#pragma omp parallel if (parallel_)
-        {
+        parallel_region(parallel_, [&] {
             std::vector<std::uint32_t> found;
 #pragma omp for schedule(dynamic, 256)
             for (std::size_t p = 0; p < n; ++p) {
@@ -818,9 +833,9 @@ void System::build_mesh_contacts() {
                     ++g;
                 }
             }
-        }
+        });
     }
-    const std::vector<std::uint32_t> order = partition_by_law(law, M.law_begin);
+    const std::vector<std::uint32_t> order = partition_by_law(law, M.law_begin, M.laws);
     M.particle.resize(groups);
     M.wall.resize(groups);
     M.candidate_begin.assign(groups + 1, 0);
@@ -882,11 +897,13 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
     Vec3* torque = P.torque.data();
     const Vec3 g = gravity;
     if (!forces_preset) {
-#pragma omp parallel for schedule(static) if (parallel_)
-        for (std::size_t p = 0; p < n; ++p) {
-            force[p] = P.mass[p] * g;
-            torque[p] = Vec3{};
-        }
+        parallel_region(parallel_, [&] {
+#pragma omp for schedule(static)
+            for (std::size_t p = 0; p < n; ++p) {
+                force[p] = P.mass[p] * g;
+                torque[p] = Vec3{};
+            }
+        });
     }
     // Pair contacts, added straight into the particles. A pair of layer L
     // joins particles of layers L and L + 1, so even layers share no particle
@@ -900,51 +917,52 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
     // counted by the previous pass) also run the law, which costs about
     // kLawCostPerCandidate tests. The estimate only decides which thread
     // runs a layer, never what the layer computes.
+    // Without a team (parallel_ false) the one thread runs every layer and
+    // the owners are not read.
     constexpr std::uint64_t kLawCostPerCandidate = 6;
-    const std::uint64_t nt = static_cast<std::uint64_t>(omp_get_max_threads());
-    int last_law = -1;
-    for (int l = 0; l < kLawCount; ++l) {
-        if (C.law_begin[l] == C.law_begin[l + 1]) continue;
-        last_law = l;
-        const std::uint32_t* begin = C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
-        const std::uint32_t* touching =
-            C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
-        int* owner = layer_owner_.data() + static_cast<std::size_t>(l) * C.layers;
-        auto cost = [&](int layer) {
-            return std::uint64_t{begin[layer + 1] - begin[layer]} +
-                   kLawCostPerCandidate * touching[layer];
-        };
-        for (int phase = 0; phase < 2; ++phase) {
-            // Each thread takes a contiguous run of this phase's layers holding
-            // about its share of the cost: balanced, and each thread keeps
-            // roughly the slab of particles its static integration loops touch,
-            // so the data stays in that core's cache. All owners are fixed
-            // before the threads start: a phase's pass overwrites only its own
-            // layers' touching counts. (Work stealing between the runs was
-            // tried and was slower: performance.md.)
-            std::uint64_t phase_cost = 0;
-            for (int layer = phase; layer < layers; layer += 2) phase_cost += cost(layer);
-            std::uint64_t before = 0;
-            for (int layer = phase; layer < layers; layer += 2) {
-                const std::uint64_t size = cost(layer);
-                // The layer goes to the thread whose share holds its middle.
-                owner[layer] = static_cast<int>(
-                    std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
-                before += size;
+    const std::uint64_t nt = parallel_ ? static_cast<std::uint64_t>(omp_get_max_threads()) : 1;
+    const int last_law = C.laws.size > 0 ? C.laws.ids[C.laws.size - 1] : -1;
+    if (nt > 1)
+        for (const int l : C.laws) {
+            const std::uint32_t* begin =
+                C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
+            const std::uint32_t* touching =
+                C.layer_touching.data() + static_cast<std::size_t>(l) * C.layers;
+            int* owner = layer_owner_.data() + static_cast<std::size_t>(l) * C.layers;
+            auto cost = [&](int layer) {
+                return std::uint64_t{begin[layer + 1] - begin[layer]} +
+                       kLawCostPerCandidate * touching[layer];
+            };
+            for (int phase = 0; phase < 2; ++phase) {
+                // Each thread takes a contiguous run of this phase's layers holding
+                // about its share of the cost: balanced, and each thread keeps
+                // roughly the slab of particles its static integration loops touch,
+                // so the data stays in that core's cache. All owners are fixed
+                // before the threads start: a phase's pass overwrites only its own
+                // layers' touching counts. (Work stealing between the runs was
+                // tried and was slower: performance.md.)
+                std::uint64_t phase_cost = 0;
+                for (int layer = phase; layer < layers; layer += 2) phase_cost += cost(layer);
+                std::uint64_t before = 0;
+                for (int layer = phase; layer < layers; layer += 2) {
+                    const std::uint64_t size = cost(layer);
+                    // The layer goes to the thread whose share holds its middle.
+                    owner[layer] = static_cast<int>(
+                        std::min(nt - 1, (2 * before + size) * nt / (2 * phase_cost + 1)));
+                    before += size;
+                }
             }
         }
-    }
     // One parallel region for all the contacts of the step (a fork and a
     // join instead of one per phase and batch): the pair phases with a
     // barrier after each but the last, then the wall and mesh batches, which
     // write only their own slots and so need no barrier before them.
     double ratio = 0.0;
-#pragma omp parallel reduction(max : ratio) if (parallel_)
-    {
+    parallel_region(parallel_, [&] {
+        double mine = 0.0;  // this thread's largest overlap ratio
         const int team = omp_get_num_threads();
         const int tid = omp_get_thread_num();
-        for (int l = 0; l <= last_law; ++l) {
-            if (C.law_begin[l] == C.law_begin[l + 1]) continue;
+        for (const int l : C.laws) {
             const LawId law = static_cast<LawId>(l);
             const std::uint32_t* begin =
                 C.layer_begin.data() + static_cast<std::size_t>(l) * C.layers;
@@ -956,7 +974,7 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
                     if (owner[layer] % team != tid || begin[layer + 1] == begin[layer]) continue;
                     const RangeResult r = dispatch_pair_range(
                         law, ctx, pairs_, begin[layer], begin[layer + 1], force, torque, audit);
-                    ratio = std::max(ratio, r.overlap_ratio);
+                    mine = std::max(mine, r.overlap_ratio);
                     touching[layer] = r.touching;
                 }
                 if (phase == 0 || l != last_law) {
@@ -967,22 +985,22 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
         // Wall contacts: results into slots (each batch's iterations shared
         // among the team, no barrier between batches), then each particle
         // adds its own in slot order.
-        for (int l = 0; l < kLawCount; ++l)
-            if (wall_contacts_.law_begin[l] < wall_contacts_.law_begin[l + 1])
-                ratio =
-                    std::max(ratio, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
-                                                        wall_contacts_.law_begin[l],
-                                                        wall_contacts_.law_begin[l + 1], audit));
-        for (int l = 0; l < kLawCount; ++l)
-            if (mesh_contacts_.law_begin[l] < mesh_contacts_.law_begin[l + 1])
-                ratio =
-                    std::max(ratio, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
-                                                        mesh_contacts_.law_begin[l],
-                                                        mesh_contacts_.law_begin[l + 1], audit));
-    }
+        for (const int l : wall_contacts_.laws)
+            mine = std::max(mine, dispatch_wall_batch(static_cast<LawId>(l), ctx, wall_contacts_,
+                                                      wall_contacts_.law_begin[l],
+                                                      wall_contacts_.law_begin[l + 1], audit));
+        for (const int l : mesh_contacts_.laws)
+            mine = std::max(mine, dispatch_mesh_batch(static_cast<LawId>(l), ctx, mesh_contacts_,
+                                                      mesh_contacts_.law_begin[l],
+                                                      mesh_contacts_.law_begin[l + 1], audit));
+#pragma omp critical(grist_overlap_ratio)
+        ratio = std::max(ratio, mine);
+    });
     if (!defer_wall_gather) {
-#pragma omp parallel for schedule(static) if (parallel_)
-        for (std::size_t p = 0; p < n; ++p) gather_wall_terms(p, force[p], torque[p]);
+        parallel_region(parallel_, [&] {
+#pragma omp for schedule(static)
+            for (std::size_t p = 0; p < n; ++p) gather_wall_terms(p, force[p], torque[p]);
+        });
     }
     current_overlap_ratio_ = ratio;
     max_overlap_ratio_ = std::max(max_overlap_ratio_, ratio);
@@ -1000,20 +1018,22 @@ void System::accumulate_wall_loads(double load_dt) {
     const std::size_t nw = walls.size();
     const std::size_t chunks = (W.size() + kChunk - 1) / kChunk;
     wall_load_chunks_.assign(2 * nw * chunks, Vec3{});
-#pragma omp parallel for schedule(static) if (parallel_ && chunks > 1)
-    for (std::size_t c = 0; c < chunks; ++c) {
-        Vec3* part = wall_load_chunks_.data() + 2 * nw * c;
-        const std::size_t end = std::min(W.size(), (c + 1) * kChunk);
-        for (std::size_t k = c * kChunk; k < end; ++k) {
-            // Not in contact: exactly 0 (a law acting beyond contact has a
-            // negative overlap at a gap and still loads the wall).
-            if (W.overlap[k] == 0.0) continue;
-            const std::size_t wi = W.wall[k];
-            const Vec3& x = particles.position[W.particle[k]];
-            part[2 * wi] -= W.force[k];
-            part[2 * wi + 1] -= cross(x - walls[wi].origin, W.force[k]) + W.torque[k];
+    parallel_region(parallel_ && chunks > 1, [&] {
+#pragma omp for schedule(static)
+        for (std::size_t c = 0; c < chunks; ++c) {
+            Vec3* part = wall_load_chunks_.data() + 2 * nw * c;
+            const std::size_t end = std::min(W.size(), (c + 1) * kChunk);
+            for (std::size_t k = c * kChunk; k < end; ++k) {
+                // Not in contact: exactly 0 (a law acting beyond contact has a
+                // negative overlap at a gap and still loads the wall).
+                if (W.overlap[k] == 0.0) continue;
+                const std::size_t wi = W.wall[k];
+                const Vec3& x = particles.position[W.particle[k]];
+                part[2 * wi] -= W.force[k];
+                part[2 * wi + 1] -= cross(x - walls[wi].origin, W.force[k]) + W.torque[k];
+            }
         }
-    }
+    });
     for (std::size_t wi = 0; wi < nw; ++wi) {
         Wall& w = walls[wi];
         w.force = w.torque = Vec3{};

@@ -62,9 +62,10 @@ class System {
     // material pair has a bond block.
     BondStore bonds;
     double dt = 1e-5;
-    // Below this many particles every loop runs on one thread: waking a second
-    // costs more than it saves. Which thread runs what never changes the
-    // result, so this changes only speed (tests set 0 to exercise threads).
+    // Below this many particles every loop runs on the calling thread and
+    // OpenMP is not entered at all (engine/parallel.hpp): waking a second
+    // thread costs more than it saves. Which thread runs what never changes
+    // the result, so this changes only speed (tests set 0 to exercise threads).
     std::size_t min_parallel_particles = 2048;
     // Energy audit (scene key output.energy_audit, engine/energy_audit.hpp):
     // set before initialize(); off runs exactly the unaudited kernels.
