@@ -500,17 +500,23 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     }
     const double setup_seconds = seconds_since(setup_start);
 
-    double loop_seconds = 0.0, particle_steps = 0.0;
+    // The loop's time is its wall time less the outputs and progress reports
+    // written in it. The clock is read around those and every check_every
+    // steps for the progress report, not around each step. Three clock reads a
+    // step were half of a two-particle step's own cost. check_every adapts so
+    // that the reads are about a millisecond apart.
+    double output_seconds = 0.0, particle_steps = 0.0;
     double next_log = log_every, next_frame = frame_every > 0 ? frame_every : 1e300;
     const auto wall_start = Clock::now();
-    auto last_report = Clock::now();
-    auto last_flush = Clock::now();
+    auto last_report = wall_start;
+    auto last_flush = wall_start;
+    auto last_check = wall_start;
+    std::uint64_t check_every = 1, since_check = 0;
     std::uint64_t done = 0;
     const double eps = 1e-9 * dem.dt;
     try {
         for (; done < total_steps && !g_stop_signal; ++done) {
             const std::size_t n = dem.particles.size();
-            const auto t0 = Clock::now();
             bool ok = false;
             try {
                 ok = sim.step();
@@ -519,34 +525,48 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                 ++done;
                 break;
             }
-            loop_seconds += seconds_since(t0);
             particle_steps += static_cast<double>(n);
             if (!ok) {
                 failure = nonfinite_message(*dem.nonfinite());
                 ++done;
                 break;
             }
-            if (dem.time >= next_log - eps) {
-                log_row();
-                next_log += log_every;
-                if (seconds_since(last_flush) > 1.0) {
-                    series.flush();
-                    wall_series.flush();
-                    last_flush = Clock::now();
+            const bool log_due = dem.time >= next_log - eps;
+            const bool frame_due = dem.time >= next_frame - eps;
+            if (log_due || frame_due) {
+                const auto t0 = Clock::now();
+                if (log_due) {
+                    log_row();
+                    next_log += log_every;
+                    if (std::chrono::duration<double>(t0 - last_flush).count() > 1.0) {
+                        series.flush();
+                        wall_series.flush();
+                        last_flush = Clock::now();
+                    }
                 }
+                if (frame_due) {
+                    write_frame();
+                    next_frame += frame_every;
+                }
+                output_seconds += seconds_since(t0);
             }
-            if (dem.time >= next_frame - eps) {
-                write_frame();
-                next_frame += frame_every;
-            }
-            const double since = seconds_since(last_report);
+            if (++since_check < check_every) continue;
+            since_check = 0;
+            const auto now = Clock::now();
+            const double gap = std::chrono::duration<double>(now - last_check).count();
+            last_check = now;
+            if (gap < 1e-3 && check_every < 4096)
+                check_every *= 2;
+            else if (gap > 4e-3 && check_every > 1)
+                check_every /= 2;
+            const double since = std::chrono::duration<double>(now - last_report).count();
             if ((tty && since > 0.25) || (!options.quiet && !tty && since > 10.0)) {
-                last_report = Clock::now();
+                last_report = now;
                 const double frac =
                     static_cast<double>(done + 1) / static_cast<double>(total_steps);
-                const double elapsed = seconds_since(wall_start);
+                const double elapsed = std::chrono::duration<double>(now - wall_start).count();
                 const double eta = elapsed * (1.0 - frac) / std::max(frac, 1e-12);
-                const double rate = particle_steps / std::max(loop_seconds, 1e-12);
+                const double rate = particle_steps / std::max(elapsed - output_seconds, 1e-12);
                 if (tty) {
                     const int width = 30, filled = static_cast<int>(frac * width);
                     std::fprintf(
@@ -561,8 +581,10 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
                         100.0 * frac, dem.time, duration, format_seconds(eta).c_str(), rate);
                 }
                 std::fflush(stderr);
+                output_seconds += seconds_since(now);
             }
         }
+        const double loop_seconds = std::max(0.0, seconds_since(wall_start) - output_seconds);
         if (tty) std::fprintf(stderr, "\n");
         const std::string status =
             !failure.empty() ? "failed" : (g_stop_signal ? "interrupted" : "completed");
