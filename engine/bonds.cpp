@@ -236,7 +236,7 @@ void BondStore::apply(ParticleStore& P, double dt, bool parallel, double* broken
     std::size_t breaks = 0;
     parallel_region(parallel, [&] {
         const double step = dt;  // a copy: stores into the bond arrays could alias a reference
-#pragma omp for schedule(static) reduction(+ : breaks)
+#pragma omp for schedule(static) reduction(+ : breaks) nowait
         for (std::size_t k = 0; k < nb; ++k) {
             const std::uint32_t a = i[k], b = j[k];
             const BondParams& bp = params_[pair[k]];
@@ -290,7 +290,7 @@ void BondStore::apply(ParticleStore& P, double dt, bool parallel, double* broken
     Vec3* t = P.torque.data();
     const std::size_t rows = row_.size() - 1;
     parallel_region(parallel, [&] {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
         for (std::size_t p = 0; p < rows; ++p) {
             for (std::uint32_t r = row_[p]; r < row_[p + 1]; ++r) {
                 const std::uint32_t e = entry_[r];

@@ -88,7 +88,7 @@ void pair_pass(const PassContext& c, const PairContacts& C, int law, bool parall
     const std::uint32_t* count = C.layer_touching.data() + static_cast<std::size_t>(law) * C.layers;
     for (int phase = 0; phase < 2; ++phase) {
         parallel_region(parallel, [&] {
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(dynamic, 1) nowait
             for (int layer = phase; layer < layers; layer += 2) {
                 const std::uint32_t lo = begin[layer], hi = lo + count[layer];
                 for (std::uint32_t m = lo; m < hi; ++m) {
@@ -147,7 +147,7 @@ void wall_pass(const PassContext& c, const WallContacts& W, std::uint32_t lo, st
                double* heat, double* conductance, bool parallel) {
     const ParticleStore& P = c.P;
     parallel_region(parallel, [&] {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
         for (std::uint32_t e = lo; e < hi; ++e) {
             heat[e] = conductance[e] = 0.0;
             const std::size_t w = W.wall[e];
@@ -174,7 +174,7 @@ void mesh_pass(const PassContext& c, const MeshContacts& G, std::uint32_t lo, st
                double* heat, double* conductance, bool parallel) {
     const ParticleStore& P = c.P;
     parallel_region(parallel, [&] {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
         for (std::uint32_t grp = lo; grp < hi; ++grp) {
             heat[grp] = conductance[grp] = 0.0;
             const std::size_t w = G.wall[grp];
@@ -259,7 +259,7 @@ bool HeatConduction::conduct(System& s, bool parallel) {
     int bad = 0;
     parallel_region(parallel, [&] {
         const double step = dt;  // a copy: stores into the particle arrays could alias a reference
-#pragma omp for schedule(static) reduction(max : ratio) reduction(| : bad)
+#pragma omp for schedule(static) reduction(max : ratio) reduction(| : bad) nowait
         for (std::size_t p = 0; p < n; ++p) {
             double q = P.heat_flow[p], h = conductance_sum_[p];
             for (std::uint32_t r = W.rows.row[p]; r < W.rows.row[p + 1]; ++r) {

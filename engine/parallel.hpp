@@ -12,7 +12,10 @@
 // `#pragma omp barrier`). In a team they divide the work as a combined
 // `parallel for` would. Without one they run every iteration on the calling
 // thread. Which thread computes what never changes a result in Grist, so
-// both paths give the same bits.
+// both paths give the same bits. A loop that ends the body takes `nowait`:
+// the region's closing barrier then completes it and its reductions, and
+// the team waits once, as it does for a combined `parallel for`. Without
+// `nowait` the team would wait twice per region.
 #pragma once
 
 namespace grist {

@@ -216,7 +216,7 @@ bool System::step() {
         const double h = half, step = dt;
         const Vec3 g = gravity;
         const bool ref = have_ref;
-#pragma omp for schedule(static) reduction(max : max_d2) reduction(| : bad)
+#pragma omp for schedule(static) reduction(max : max_d2) reduction(| : bad) nowait
         for (std::size_t p = 0; p < n; ++p) {
             const Vec3 dv = (h * im[p]) * f[p];
             v[p] += dv;
@@ -292,7 +292,7 @@ bool System::step() {
     ii = P.inv_inertia.data();
     parallel_region(parallel_, [&] {
         const double h = half;  // a copy, as in the first loop
-#pragma omp for schedule(static) reduction(| : bad)
+#pragma omp for schedule(static) reduction(| : bad) nowait
         for (std::size_t p = 0; p < m; ++p) {
             gather_wall_terms(p, fw[p], tw[p]);
             v[p] += (h * im[p]) * fw[p];
@@ -616,7 +616,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     const std::size_t chunks = (n + kChunk - 1) / kChunk;
     if (pair_search_scratch_.size() < chunks) pair_search_scratch_.resize(chunks);
     parallel_region(parallel_, [&] {
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(dynamic, 1) nowait
         for (std::size_t c = 0; c < chunks; ++c) {
             std::vector<std::uint32_t>& found = pair_search_scratch_[c];
             found.clear();
@@ -631,7 +631,7 @@ void System::build_pairs(const std::vector<std::uint32_t>& cell_start,
     const std::size_t total = count[n];
     std::vector<std::uint32_t> pi(total), pj(total);
     parallel_region(parallel_, [&] {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
         for (std::size_t c = 0; c < chunks; ++c) {
             const std::vector<std::uint32_t>& found = pair_search_scratch_[c];
             std::copy(found.begin(), found.end(), pj.begin() + count[c * kChunk]);
@@ -788,7 +788,7 @@ void System::build_mesh_contacts() {
     if (any_mesh) {
         parallel_region(parallel_, [&] {
             std::vector<std::uint32_t> found;
-#pragma omp for schedule(dynamic, 256)
+#pragma omp for schedule(dynamic, 256) nowait
             for (std::size_t p = 0; p < n; ++p) {
                 std::uint32_t groups = 0, candidates = 0;
                 for (const Wall& w : walls) {
@@ -815,7 +815,7 @@ void System::build_mesh_contacts() {
     if (groups > 0) {
         parallel_region(parallel_, [&] {
             std::vector<std::uint32_t> found;
-#pragma omp for schedule(dynamic, 256)
+#pragma omp for schedule(dynamic, 256) nowait
             for (std::size_t p = 0; p < n; ++p) {
                 std::uint32_t g = group_count[p], at = candidate_count[p];
                 for (std::size_t wi = 0; wi < walls.size(); ++wi) {
@@ -898,7 +898,7 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
     const Vec3 g = gravity;
     if (!forces_preset) {
         parallel_region(parallel_, [&] {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
             for (std::size_t p = 0; p < n; ++p) {
                 force[p] = P.mass[p] * g;
                 torque[p] = Vec3{};
@@ -998,7 +998,7 @@ void System::compute_forces(double history_dt, bool forces_preset, bool defer_wa
     });
     if (!defer_wall_gather) {
         parallel_region(parallel_, [&] {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
             for (std::size_t p = 0; p < n; ++p) gather_wall_terms(p, force[p], torque[p]);
         });
     }
@@ -1019,7 +1019,7 @@ void System::accumulate_wall_loads(double load_dt) {
     const std::size_t chunks = (W.size() + kChunk - 1) / kChunk;
     wall_load_chunks_.assign(2 * nw * chunks, Vec3{});
     parallel_region(parallel_ && chunks > 1, [&] {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
         for (std::size_t c = 0; c < chunks; ++c) {
             Vec3* part = wall_load_chunks_.data() + 2 * nw * c;
             const std::size_t end = std::min(W.size(), (c + 1) * kChunk);
