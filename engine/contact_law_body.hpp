@@ -518,10 +518,13 @@ struct ContactLaw {
             capped = cap;
             if (L::any(cap)) {
                 f_t = L::select(cap, (f_limit / L::sqrt(ft2)) * f_t, f_t);
-                const Real hold = f_limit / s.tangent_stiffness;
+                // |xi| > mu F_n / S_t without a division; the spring then
+                // scaled by mu F_n / (S_t |xi|).
                 const Real xi2 = dot(xi, xi);
-                const Mask shorten = L::both(cap, L::greater(xi2, hold * hold));
-                if (L::any(shorten)) xi = L::select(shorten, (hold / L::sqrt(xi2)) * xi, xi);
+                const Real s_t = s.tangent_stiffness;
+                const Mask shorten = L::both(cap, L::greater(s_t * s_t * xi2, f_limit * f_limit));
+                if (L::any(shorten))
+                    xi = L::select(shorten, (f_limit / (s_t * L::sqrt(xi2))) * xi, xi);
             }
         }
 
