@@ -2,6 +2,8 @@
 // stable ids, law-batched contact kernels summed per particle in a fixed order.
 #include "system.hpp"
 
+#include <chrono>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -235,7 +237,56 @@ double System::domain_reach() const {
     return std::isfinite(d) ? d : 1e300;
 }
 
+void TeamGovernor::record(double seconds) {
+    count(use_team());
+    if (!probing_) {
+        // The reference: the current choice's last kSample steps before the probe.
+        if (until_probe_ <= static_cast<std::uint64_t>(kSample)) seconds_ += seconds, ++counted_;
+        if (--until_probe_ == 0) {
+            reference_ = seconds_ / std::max(counted_, 1);
+            seconds_ = 0.0, counted_ = 0;
+            probing_ = true;
+        }
+        return;
+    }
+    seconds_ += seconds, ++counted_;
+    if (counted_ < kSample) return;
+    const double other = seconds_ / counted_;
+    probing_ = false;
+    seconds_ = 0.0, counted_ = 0;
+    if (other < kMargin * reference_) {
+        team_ = !team_;
+        period_ = kFirstPeriod;
+    } else {
+        period_ = std::min(2 * period_, kMaxPeriod);
+    }
+    until_probe_ = period_;
+}
+
 bool System::step() {
+    // The thread choice of this step (TeamGovernor); a rebuild inside the
+    // step keeps it.
+    // (One thread allowed: nothing to choose; the team, as before, is then
+    // one thread.)
+    if (!adaptive_threads || !parallel_eligible_ || omp_get_max_threads() < 2) {
+        parallel_ = parallel_eligible_;
+        if (parallel_eligible_ && omp_get_max_threads() > 1) governor_.count(true);
+        return advance();
+    }
+    parallel_ = governor_.use_team();
+    const std::uint64_t rebuilds_before = rebuilds_;
+    const auto start = std::chrono::steady_clock::now();
+    const bool ok = advance();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (rebuilds_ == rebuilds_before)
+        governor_.record(seconds);
+    else
+        governor_.count(parallel_);
+    return ok;
+}
+
+bool System::advance() {
     if (before_step) before_step(*this);
     ParticleStore& P = particles;
     const std::size_t n = P.size();
@@ -377,7 +428,8 @@ void System::rebuild(bool resort) {
     ParticleStore& P = particles;
     ++rebuilds_;
     rebuild_pending_ = false;
-    parallel_ = P.size() >= min_parallel_particles;
+    parallel_eligible_ = P.size() >= min_parallel_particles;
+    parallel_ = parallel_eligible_ && (!adaptive_threads || governor_.use_team());
 
     // 1. Save the live history under stable ids.
     const std::size_t id_count = static_cast<std::size_t>(next_id_);

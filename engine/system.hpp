@@ -49,6 +49,44 @@ struct NonFiniteReport {
 // engine/simd_kernels.hpp).
 bool simd_kernels_supported();
 
+// Chooses, step by step, between the thread team and the calling thread
+// alone, by timing both (System::adaptive_threads). Each choice runs while
+// it is the faster: every `period` steps the other one runs for kSample
+// steps and is compared with the kSample steps just before; it takes over
+// when it is at least kMargin faster. A probe that confirms the choice
+// doubles the period (up to kMaxPeriod), a switch resets it, so a quiet
+// machine soon pays almost nothing for the probes (under 0.2 % at the
+// longest period) and a newly busy one is noticed within the period. Steps
+// that rebuild the neighbour lists are not timed.
+class TeamGovernor {
+  public:
+    static constexpr int kSample = 16;
+    static constexpr std::uint64_t kFirstPeriod = 128, kMaxPeriod = 16384;
+    static constexpr double kMargin = 0.95;
+
+    bool use_team() const { return probing_ ? !team_ : team_; }
+    // One timed step (seconds) run with use_team().
+    void record(double seconds);
+    // One step not timed (a rebuild) run with use_team().
+    void count(bool team_step) {
+        ++steps_;
+        team_steps_ += team_step;
+    }
+    double team_fraction() const {
+        return steps_ > 0 ? static_cast<double>(team_steps_) / static_cast<double>(steps_) : 0.0;
+    }
+
+  private:
+    bool team_ = true;                         // the current choice
+    bool probing_ = false;                     // running the other choice for one sample
+    std::uint64_t until_probe_ = 2 * kSample;  // steps before the next probe
+    std::uint64_t period_ = kFirstPeriod;
+    int counted_ = 0;         // steps in the sample being taken
+    double seconds_ = 0.0;    // their time
+    double reference_ = 0.0;  // seconds per step of the current choice before the probe
+    std::uint64_t steps_ = 0, team_steps_ = 0;
+};
+
 class System {
   public:
     ParticleStore particles;
@@ -67,6 +105,14 @@ class System {
     // thread costs more than it saves. Which thread runs what never changes
     // the result, so this changes only speed (tests set 0 to exercise threads).
     std::size_t min_parallel_particles = 2048;
+    // Threads on a shared machine (docs/architecture.md, "Threads on a shared
+    // machine"): every barrier of a step waits for the slowest thread, so
+    // while another process takes a core a team is slower than one thread.
+    // When true the steps time themselves and run on the calling thread
+    // while that is faster, trying the other choice now and then
+    // (TeamGovernor). The results are the same bits either way; only the
+    // speed changes (`grist run --fixed-threads` turns it off).
+    bool adaptive_threads = true;
     // Energy audit (scene key output.energy_audit, engine/energy_audit.hpp):
     // set before initialize(); off runs exactly the unaudited kernels.
     bool energy_audit = false;
@@ -114,6 +160,10 @@ class System {
     std::uint64_t removed_count() const { return removed_; }
     std::size_t active_pair_contacts() const;
     std::size_t active_wall_contacts() const;
+    // Share of the steps run on a team of two or more threads (1 without
+    // adaptive_threads when the scene is large enough for threads, 0 when it
+    // is not or only one thread is allowed).
+    double team_step_fraction() const { return governor_.team_fraction(); }
     const PairContacts& pairs() const { return pairs_; }
     const WallContacts& wall_contacts() const { return wall_contacts_; }
     const MeshContacts& mesh_contacts() const { return mesh_contacts_; }
@@ -160,6 +210,7 @@ class System {
     // Adds particle p's wall and mesh contact terms in slot order.
     void gather_wall_terms(std::size_t p, Vec3& f, Vec3& t) const;
     bool report_nonfinite();
+    bool advance();  // one step, the body of step()
     // Energy audit: sums the contacts' terms of the force pass just done, in
     // list order (thread-count independent), and the bonds' stored energy.
     // accumulate = false (initialize): only the stored energies, the
@@ -175,7 +226,9 @@ class System {
     std::vector<Vec3> wall_load_chunks_;  // scratch of accumulate_wall_loads
     bool any_wear_ = false;               // some wall has wear (set by initialize)
     bool any_deform_ = false;             // some wall's wear deforms its mesh
-    bool parallel_ = false;               // at least min_parallel_particles at the last rebuild
+    bool parallel_eligible_ = false;      // at least min_parallel_particles at the last rebuild
+    bool parallel_ = false;               // this step runs its loops on a team of threads
+    TeamGovernor governor_;
     WallContacts wall_contacts_;
     MeshContacts mesh_contacts_;
     std::vector<Vec3> reference_position_;  // positions at the last rebuild

@@ -22,6 +22,7 @@ const char* kUsage = R"(grist - discrete element simulation of granular material
 usage:
   grist run SCENE.yaml [--out DIR] [--threads N] [--set key.path=value ...]
                        [--allow-large-dt] [--quiet] [--no-simd]
+                       [--fixed-threads]
   grist check SCENE.yaml [--threads N] [--set key.path=value ...] [--allow-large-dt]
   grist --help | --version
 
@@ -44,6 +45,10 @@ options:
   --quiet             no progress output
   --no-simd           run the scalar contact kernels even where the CPU has
                       AVX-512 (same results to the last bit, slower)
+  --fixed-threads     run every step on all --threads threads, even while one
+                      thread is faster because another process shares the
+                      cores (by default Grist times both and takes the faster;
+                      same results to the last bit either way)
   -h, --help          this text
   --version           version of grist and of the libraries it uses
 
@@ -116,8 +121,9 @@ int main(int argc, char** argv) {
     }
     grist::scene::RunOptions options;
     std::string scene;
-    const std::vector<std::string> flags{"--out",   "--threads", "--set", "--allow-large-dt",
-                                         "--quiet", "--no-simd"};
+    const std::vector<std::string> flags{
+        "--out",   "--threads", "--set",          "--allow-large-dt",
+        "--quiet", "--no-simd", "--fixed-threads"};
     for (std::size_t k = 1; k < args.size(); ++k) {
         const std::string& a = args[k];
         auto value = [&](const std::string& flag) -> const std::string* {
@@ -150,6 +156,8 @@ int main(int argc, char** argv) {
             options.quiet = true;
         } else if (a == "--no-simd") {
             options.no_simd = true;
+        } else if (a == "--fixed-threads") {
+            options.fixed_threads = true;
         } else if (a == "-h" || a == "--help") {
             std::cout << kUsage;
             return 0;

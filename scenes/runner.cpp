@@ -377,6 +377,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
     if (!prepare(scene_path, options, scene, sim, built)) return kExitBadInput;
     System& dem = sim.dem;
     dem.simd_kernels = !options.no_simd;
+    dem.adaptive_threads = !options.fixed_threads;
     const double duration = scene.duration;
     const std::uint64_t total_steps = step_count_for(duration, dem.dt);
     if (total_steps == 0) {
@@ -672,6 +673,7 @@ int run_scene(const std::string& scene_path, const RunOptions& options) {
             summary.set("stream_backlog_kg", backlog);
         }
         summary.set("threads", static_cast<std::int64_t>(threads));
+        summary.set("team_step_fraction", dem.team_step_fraction());
         summary.set("simd_kernels", dem.simd_kernels && simd_kernels_supported());
         summary.set("wall_seconds", loop_seconds);
         summary.set("setup_seconds", setup_seconds);

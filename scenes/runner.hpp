@@ -15,6 +15,9 @@ struct RunOptions {
     bool allow_large_dt = false;
     bool quiet = false;    // no progress output
     bool no_simd = false;  // --no-simd: scalar kernels only (same bits, slower)
+    // --fixed-threads: every step on the team of --threads threads, even
+    // when one thread is faster (System::adaptive_threads; same bits)
+    bool fixed_threads = false;
 };
 
 // Exit codes shared by the commands.

@@ -228,6 +228,7 @@ System bonded_block(int threads_state_seed, double strength) {
     s.bonds.configure(2, {b, none, none, none});
     s.gravity = {0, 0, -9.81};
     s.min_parallel_particles = 0;  // thread even this small system
+    s.adaptive_threads = false;    // the team on every step
     s.neighbor.sort_every = 1;
     s.walls.push_back(Wall::plane("floor", Vec3{0, 0, 0}, Vec3{0, 0, 1}));
     s.walls.back().material = 1;

@@ -720,6 +720,7 @@ std::vector<double> bin_state(int threads, BinRun& run) {
     omp_set_num_threads(threads);
     coupling::Simulation sim;
     sim.dem.min_parallel_particles = 0;  // thread even this small bed
+    sim.dem.adaptive_threads = false;    // the team on every step
     build(kBinScene, sim, "bin.yaml");
     System& s = sim.dem;
     s.neighbor.sort_every = 1;  // re-sort at every rebuild: particle order changes often

@@ -323,6 +323,7 @@ std::vector<double> heap_state(int threads, bool audit) {
     s.neighbor.skin = 2e-4;
     s.neighbor.sort_every = 1;
     s.min_parallel_particles = 0;
+    s.adaptive_threads = false;  // the team on every step
     s.energy_audit = audit;
     s.walls.push_back(Wall::box("box", Vec3{0, 0, 0}, Vec3{0.02, 0.02, 0.04}));
     s.walls.back().material = 2;

@@ -102,6 +102,7 @@ std::vector<double> run_state(int threads, const InteractionDef& def = drum_def(
     s.gravity = {0, 0, -9.81};
     s.neighbor.sort_every = 1;
     s.min_parallel_particles = 0;  // thread even this small system
+    s.adaptive_threads = false;    // the team on every step
     s.walls.push_back(
         Wall::cylinder("drum", Vec3{0.01, 0.01, 0.01}, Vec3{0, 1, 0}, 0.011, 0.022, true));
     s.walls.back().material = 1;

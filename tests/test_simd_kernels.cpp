@@ -215,6 +215,7 @@ std::vector<double> run_bed(bool simd, int threads, const LawSpec& spec, int par
     s.gravity = Vec3{0, 0, -9.81};
     s.simd_kernels = simd;
     s.min_parallel_particles = 0;
+    s.adaptive_threads = false;  // the team on every step
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     for (std::uint32_t p = 0; p < static_cast<std::uint32_t>(particles); ++p) {

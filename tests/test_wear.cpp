@@ -421,6 +421,7 @@ std::vector<double> wear_run(int threads) {
     System s = testing::make_system({kBeads, testing::rigid_material()}, def, 5e-6, 2e-4);
     s.gravity = {2.0, 0.5, -9.81};
     s.min_parallel_particles = 0;
+    s.adaptive_threads = false;  // the team on every step
     s.neighbor.sort_every = 1;
     WearSettings ws;
     ws.archard_constant = 1e-9;
