@@ -91,11 +91,11 @@ TEST(ThreadGovernor, SwitchingChangesNoBit) {
         std::mt19937_64 rng(5);
         std::uniform_real_distribution<double> u(0.0, 1.0);
         for (std::uint32_t p = 0; p < 600; ++p)
-            s.particles.add_sphere(p,
-                                   {0.0015 + 0.0019 * (p % 10) + 2e-4 * u(rng),
-                                    0.0015 + 0.0019 * ((p / 10) % 10) + 2e-4 * u(rng),
-                                    0.0012 + 0.0019 * (p / 100)},
-                                   {}, {}, 9e-4 + 2e-4 * u(rng), 0, 2500);
+            s.particles.add_sphere(
+                p,
+                {0.0015 + 0.0019 * (p % 10) + 2e-4 * u(rng),
+                 0.0015 + 0.0019 * ((p / 10) % 10) + 2e-4 * u(rng), 0.0012 + 0.0019 * (p / 100)},
+                {}, {}, 9e-4 + 2e-4 * u(rng), 0, 2500);
         s.walls.push_back(Wall::box("box", {0, 0, 0}, {0.0205, 0.0205, 0.1}));
         s.initialize();
         omp_set_num_threads(threads);
