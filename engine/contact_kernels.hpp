@@ -448,14 +448,16 @@ using LawOf = ContactLaw<kLawSpecs[K].normal, kLawSpecs[K].rolling, kLawSpecs[K]
 template <LawId L>
 using LawType = LawOf<static_cast<int>(L)>;
 // Names for the laws the tests drive directly.
-using HertzMindlinLaw = LawType<LawId::HertzMindlin>;
-using HertzMindlinCdtLaw = LawType<LawId::HertzMindlinCdt>;
-using LinearSpringLaw = LawType<LawId::LinearSpring>;
-using HystereticSpringLaw = LawType<LawId::HystereticSpring>;
-using RockyHysteresisLaw = LawType<LawId::RockyHysteresis>;
-using RockySlidingLaw = LawType<LawId::RockySliding>;
-using RockyAdhesionLaw = LawType<LawId::RockyAdhesion>;
-using JkrLaw = LawType<LawId::Jkr>;
+using HertzMindlinLaw = LawType<law_id(NormalLaw::HertzMindlin, RollingLaw::None)>;
+using HertzMindlinCdtLaw = LawType<law_id(NormalLaw::HertzMindlin, RollingLaw::Cdt)>;
+using LinearSpringLaw = LawType<law_id(NormalLaw::LinearSpring, RollingLaw::None)>;
+using HystereticSpringLaw = LawType<law_id(NormalLaw::HystereticSpring, RollingLaw::None)>;
+using RockyHysteresisLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None)>;
+using RockySlidingLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                                       TangentialLaw::RockySliding)>;
+using RockyAdhesionLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                                        TangentialLaw::Mindlin, true)>;
+using JkrLaw = LawType<law_id(NormalLaw::Jkr, RollingLaw::None)>;
 
 template <class F, int... K>
 decltype(auto) with_law_index(int law, F&& f, std::integer_sequence<int, K...>) {

@@ -16,24 +16,6 @@ const char* law_name(LawId law) {
     return k >= 0 && k < kLawCount ? kLawSpecs[k].name : "?";
 }
 
-LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion, TangentialLaw tangential,
-             bool adhesion) {
-    auto refuse = [&](const char* what) -> LawId {
-        throw std::invalid_argument(std::string("contact law not available: ") + what);
-    };
-    if (tangential == TangentialLaw::RockySliding && normal != NormalLaw::RockyHysteresis)
-        return refuse("the rocky tangential model goes with rocky_linear_hysteresis only");
-    if (adhesion && normal != NormalLaw::RockyHysteresis)
-        return refuse("rocky adhesion goes with rocky_linear_hysteresis only");
-    if (cohesion && normal != NormalLaw::HertzMindlin)
-        return refuse("linear cohesion goes with hertz_mindlin only");
-    for (const LawSpec& s : kLawSpecs)
-        if (s.normal == normal && s.rolling == rolling && s.cohesive == cohesion &&
-            s.tangential == tangential && s.adhesive == adhesion)
-            return s.id;
-    return refuse("no such combination of normal law, rolling model and variants");
-}
-
 // force-laws.md 6.9, "Default yield strength". UNCONFIRMED (section 9 point 1).
 double default_yield_strength(double youngs_modulus, YieldDefault rule) {
     if (rule == YieldDefault::Required)

@@ -5,8 +5,12 @@
 // sharing a law. Formulas: ../shared/docs/force-laws.md section 2.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <iterator>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace grist {
@@ -41,161 +45,195 @@ enum class RollingLaw : std::uint8_t {
 };
 
 // The laws instantiated by the engine: one kernel per entry of kLawSpecs,
-// the full cross product of the normal laws (with their variants) and the
-// rolling models. The order groups the laws that share a per-contact array
-// into one contiguous run of batches, so each array covers exactly that run
-// (see the *_base offsets in contacts.hpp):
-//   linear constants [LinearSpring, LinearSpringEpsd]
-//   rolling state    [LinearSpringEpsd, RockySlidingAdhesionEpsd]   (EPSD)
-//   normal state     [HystereticSpringEpsd, last]                   (hysteretic laws)
-// The runs overlap where a law keeps two arrays; the static_asserts below
-// check the grouping against the specs.
-enum class LawId : std::uint8_t {
-    HertzMindlin,
-    HertzMindlinCdt,
-    HertzMindlinRvd,
-    HertzMindlinCohesion,  // + linear cohesion (6.8)
-    HertzMindlinCdtCohesion,
-    HertzMindlinRvdCohesion,
-    Jkr,  // Hertz-Mindlin + JKR (6.7), interaction range -delta_c
-    JkrCdt,
-    JkrRvd,
-    LinearSpring,  // first of the linear-constants run
-    LinearSpringCdt,
-    LinearSpringRvd,
-    LinearSpringEpsd,  // last linear, first rolling-state law
-    HertzMindlinEpsd,
-    HertzMindlinEpsdCohesion,
-    JkrEpsd,
-    HystereticSpringEpsd,  // first of the normal-state run
-    RockyHysteresisEpsd,
-    RockySlidingEpsd,
-    RockyAdhesionEpsd,
-    RockySlidingAdhesionEpsd,  // last rolling-state law
-    HystereticSpring,
-    HystereticSpringCdt,
-    HystereticSpringRvd,
-    RockyHysteresis,
-    RockyHysteresisCdt,
-    RockyHysteresisRvd,
-    RockySliding,  // Rocky hysteresis + Rocky tangential (6.14)
-    RockySlidingCdt,
-    RockySlidingRvd,
-    RockyAdhesion,  // Rocky hysteresis + Rocky adhesion (6.13), interaction range delta_adh
-    RockyAdhesionCdt,
-    RockyAdhesionRvd,
-    RockySlidingAdhesion,  // ... + Rocky tangential
-    RockySlidingAdhesionCdt,
-    RockySlidingAdhesionRvd,  // last of the normal-state run
-};
-inline constexpr int kLawCount = 36;
+// the full cross product of the normal-law families (a normal law with its
+// variants, kLawFamilies) and the rolling models (kRollingModels), generated
+// here at compile time. A new family or rolling model is one row of its
+// list (and its slot in contact_law_body.hpp): the table, the law count,
+// the names, the per-contact array runs and the AVX-512 instantiations
+// (one GRIST_SIMD_KERNELS line per index) follow.
+//
+// The order groups the laws that share a per-contact array into one
+// contiguous run of batches, so each array covers exactly that run (see the
+// *_base offsets in contacts.hpp): laws with neither array first, then the
+// linear spring's (its constants), the linear spring with EPSD (constants
+// and rolling spring), EPSD alone, EPSD with a normal state, the normal
+// state alone; within a group by family, then rolling model. The runs
+// overlap where a law keeps two arrays; law_specs_consistent checks them.
 
-// What each LawId combines; row k describes LawId k.
-struct LawSpec {
-    LawId id;
+// A normal law with its variant flags, and the parts of its name around
+// the rolling model's ("hertz_mindlin" "+cdt" "+cohesion").
+struct LawFamily {
     NormalLaw normal;
-    RollingLaw rolling;
     bool cohesive = false;  // linear cohesion (6.8)
     TangentialLaw tangential = TangentialLaw::Mindlin;
     bool adhesive = false;  // Rocky adhesion (6.13)
+    const char* name_before = "";
+    const char* name_after = "";
+};
+inline constexpr LawFamily kLawFamilies[] = {
+    {NormalLaw::HertzMindlin, false, TangentialLaw::Mindlin, false, "hertz_mindlin", ""},
+    {NormalLaw::HertzMindlin, true, TangentialLaw::Mindlin, false, "hertz_mindlin", "+cohesion"},
+    {NormalLaw::Jkr, false, TangentialLaw::Mindlin, false, "jkr", ""},
+    {NormalLaw::LinearSpring, false, TangentialLaw::Mindlin, false, "linear_spring", ""},
+    {NormalLaw::HystereticSpring, false, TangentialLaw::Mindlin, false, "hysteretic_spring", ""},
+    {NormalLaw::RockyHysteresis, false, TangentialLaw::Mindlin, false, "rocky_linear_hysteresis",
+     ""},
+    {NormalLaw::RockyHysteresis, false, TangentialLaw::RockySliding, false,
+     "rocky_linear_hysteresis+rocky_tangential", ""},
+    {NormalLaw::RockyHysteresis, false, TangentialLaw::Mindlin, true, "rocky_linear_hysteresis",
+     "+adhesion"},
+    {NormalLaw::RockyHysteresis, false, TangentialLaw::RockySliding, true,
+     "rocky_linear_hysteresis+rocky_tangential", "+adhesion"},
+};
+struct RollingModel {
+    RollingLaw law;
+    const char* name = "";  // its part of the law's name
+};
+inline constexpr RollingModel kRollingModels[] = {{RollingLaw::None, ""},
+                                                  {RollingLaw::Cdt, "+cdt"},
+                                                  {RollingLaw::Rvd, "+rvd"},
+                                                  {RollingLaw::Epsd, "+epsd"}};
+
+inline constexpr int kLawCount =
+    static_cast<int>(std::size(kLawFamilies) * std::size(kRollingModels));
+
+// A law's index in kLawSpecs (the kernels' dispatch key and the contact
+// lists' batch order).
+enum class LawId : std::uint8_t {};
+
+// What each LawId combines; row k describes LawId k.
+struct LawSpec {
+    LawId id{};
+    NormalLaw normal{};
+    RollingLaw rolling{};
+    bool cohesive = false;
+    TangentialLaw tangential = TangentialLaw::Mindlin;
+    bool adhesive = false;
     const char* name = "";
 };
-namespace law_spec_detail {
-using N = NormalLaw;
-using R = RollingLaw;
-using T = TangentialLaw;
-}  // namespace law_spec_detail
-inline constexpr LawSpec kLawSpecs[kLawCount] = {
-    {LawId::HertzMindlin, law_spec_detail::N::HertzMindlin, law_spec_detail::R::None, false,
-     law_spec_detail::T::Mindlin, false, "hertz_mindlin"},
-    {LawId::HertzMindlinCdt, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Cdt, false,
-     law_spec_detail::T::Mindlin, false, "hertz_mindlin+cdt"},
-    {LawId::HertzMindlinRvd, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Rvd, false,
-     law_spec_detail::T::Mindlin, false, "hertz_mindlin+rvd"},
-    {LawId::HertzMindlinCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::None, true,
-     law_spec_detail::T::Mindlin, false, "hertz_mindlin+cohesion"},
-    {LawId::HertzMindlinCdtCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Cdt,
-     true, law_spec_detail::T::Mindlin, false, "hertz_mindlin+cdt+cohesion"},
-    {LawId::HertzMindlinRvdCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Rvd,
-     true, law_spec_detail::T::Mindlin, false, "hertz_mindlin+rvd+cohesion"},
-    {LawId::Jkr, law_spec_detail::N::Jkr, law_spec_detail::R::None, false,
-     law_spec_detail::T::Mindlin, false, "jkr"},
-    {LawId::JkrCdt, law_spec_detail::N::Jkr, law_spec_detail::R::Cdt, false,
-     law_spec_detail::T::Mindlin, false, "jkr+cdt"},
-    {LawId::JkrRvd, law_spec_detail::N::Jkr, law_spec_detail::R::Rvd, false,
-     law_spec_detail::T::Mindlin, false, "jkr+rvd"},
-    {LawId::LinearSpring, law_spec_detail::N::LinearSpring, law_spec_detail::R::None, false,
-     law_spec_detail::T::Mindlin, false, "linear_spring"},
-    {LawId::LinearSpringCdt, law_spec_detail::N::LinearSpring, law_spec_detail::R::Cdt, false,
-     law_spec_detail::T::Mindlin, false, "linear_spring+cdt"},
-    {LawId::LinearSpringRvd, law_spec_detail::N::LinearSpring, law_spec_detail::R::Rvd, false,
-     law_spec_detail::T::Mindlin, false, "linear_spring+rvd"},
-    {LawId::LinearSpringEpsd, law_spec_detail::N::LinearSpring, law_spec_detail::R::Epsd, false,
-     law_spec_detail::T::Mindlin, false, "linear_spring+epsd"},
-    {LawId::HertzMindlinEpsd, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Epsd, false,
-     law_spec_detail::T::Mindlin, false, "hertz_mindlin+epsd"},
-    {LawId::HertzMindlinEpsdCohesion, law_spec_detail::N::HertzMindlin, law_spec_detail::R::Epsd,
-     true, law_spec_detail::T::Mindlin, false, "hertz_mindlin+epsd+cohesion"},
-    {LawId::JkrEpsd, law_spec_detail::N::Jkr, law_spec_detail::R::Epsd, false,
-     law_spec_detail::T::Mindlin, false, "jkr+epsd"},
-    {LawId::HystereticSpringEpsd, law_spec_detail::N::HystereticSpring, law_spec_detail::R::Epsd,
-     false, law_spec_detail::T::Mindlin, false, "hysteretic_spring+epsd"},
-    {LawId::RockyHysteresisEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd,
-     false, law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis+epsd"},
-    {LawId::RockySlidingEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd, false,
-     law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential+epsd"},
-    {LawId::RockyAdhesionEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd, false,
-     law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+epsd+adhesion"},
-    {LawId::RockySlidingAdhesionEpsd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Epsd,
-     false, law_spec_detail::T::RockySliding, true,
-     "rocky_linear_hysteresis+rocky_tangential+epsd+adhesion"},
-    {LawId::HystereticSpring, law_spec_detail::N::HystereticSpring, law_spec_detail::R::None, false,
-     law_spec_detail::T::Mindlin, false, "hysteretic_spring"},
-    {LawId::HystereticSpringCdt, law_spec_detail::N::HystereticSpring, law_spec_detail::R::Cdt,
-     false, law_spec_detail::T::Mindlin, false, "hysteretic_spring+cdt"},
-    {LawId::HystereticSpringRvd, law_spec_detail::N::HystereticSpring, law_spec_detail::R::Rvd,
-     false, law_spec_detail::T::Mindlin, false, "hysteretic_spring+rvd"},
-    {LawId::RockyHysteresis, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None, false,
-     law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis"},
-    {LawId::RockyHysteresisCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt, false,
-     law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis+cdt"},
-    {LawId::RockyHysteresisRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd, false,
-     law_spec_detail::T::Mindlin, false, "rocky_linear_hysteresis+rvd"},
-    {LawId::RockySliding, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None, false,
-     law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential"},
-    {LawId::RockySlidingCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt, false,
-     law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential+cdt"},
-    {LawId::RockySlidingRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd, false,
-     law_spec_detail::T::RockySliding, false, "rocky_linear_hysteresis+rocky_tangential+rvd"},
-    {LawId::RockyAdhesion, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None, false,
-     law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+adhesion"},
-    {LawId::RockyAdhesionCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt, false,
-     law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+cdt+adhesion"},
-    {LawId::RockyAdhesionRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd, false,
-     law_spec_detail::T::Mindlin, true, "rocky_linear_hysteresis+rvd+adhesion"},
-    {LawId::RockySlidingAdhesion, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::None,
-     false, law_spec_detail::T::RockySliding, true,
-     "rocky_linear_hysteresis+rocky_tangential+adhesion"},
-    {LawId::RockySlidingAdhesionCdt, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Cdt,
-     false, law_spec_detail::T::RockySliding, true,
-     "rocky_linear_hysteresis+rocky_tangential+cdt+adhesion"},
-    {LawId::RockySlidingAdhesionRvd, law_spec_detail::N::RockyHysteresis, law_spec_detail::R::Rvd,
-     false, law_spec_detail::T::RockySliding, true,
-     "rocky_linear_hysteresis+rocky_tangential+rvd+adhesion"},
+
+namespace law_table_detail {
+inline constexpr bool keeps_normal_state(NormalLaw n) {
+    return n == NormalLaw::HystereticSpring || n == NormalLaw::RockyHysteresis;
+}
+// The run group of family f with rolling model r (the order above).
+inline constexpr int group(const LawFamily& f, RollingLaw r) {
+    const bool linear = f.normal == NormalLaw::LinearSpring, epsd = r == RollingLaw::Epsd,
+               state = keeps_normal_state(f.normal);
+    if (linear) return epsd ? 2 : 1;
+    if (epsd) return state ? 4 : 3;
+    return state ? 5 : 0;
+}
+struct Combination {
+    int family = 0, rolling = 0;
 };
+inline constexpr std::array<Combination, kLawCount> order() {
+    std::array<Combination, kLawCount> out{};
+    int k = 0;
+    for (int g = 0; g <= 5; ++g)
+        for (int f = 0; f < static_cast<int>(std::size(kLawFamilies)); ++f)
+            for (int r = 0; r < static_cast<int>(std::size(kRollingModels)); ++r)
+                if (group(kLawFamilies[f], kRollingModels[r].law) == g) out[k++] = {f, r};
+    return out;
+}
+inline constexpr std::array<Combination, kLawCount> kOrder = order();
+struct Name {
+    char text[80]{};
+};
+inline constexpr std::array<Name, kLawCount> names() {
+    std::array<Name, kLawCount> out{};
+    for (int k = 0; k < kLawCount; ++k) {
+        int n = 0;
+        for (const char* part :
+             {kLawFamilies[kOrder[k].family].name_before, kRollingModels[kOrder[k].rolling].name,
+              kLawFamilies[kOrder[k].family].name_after})
+            for (const char* c = part; *c; ++c) out[k].text[n++] = *c;
+    }
+    return out;
+}
+inline constexpr std::array<Name, kLawCount> kNames = names();
+inline constexpr std::array<LawSpec, kLawCount> specs() {
+    std::array<LawSpec, kLawCount> out{};
+    for (int k = 0; k < kLawCount; ++k) {
+        const LawFamily& f = kLawFamilies[kOrder[k].family];
+        out[k] = {static_cast<LawId>(k),
+                  f.normal,
+                  kRollingModels[kOrder[k].rolling].law,
+                  f.cohesive,
+                  f.tangential,
+                  f.adhesive,
+                  kNames[k].text};
+    }
+    return out;
+}
+}  // namespace law_table_detail
+
+inline constexpr std::array<LawSpec, kLawCount> kLawSpecs = law_table_detail::specs();
+static_assert(kLawCount <= 256, "LawId is one byte");
+
 inline constexpr const LawSpec& law_spec(LawId law) {
     return kLawSpecs[static_cast<int>(law)];
 }
 
-inline constexpr LawId kFirstLinearLaw = LawId::LinearSpring;
-inline constexpr LawId kLastLinearLaw = LawId::LinearSpringEpsd;
-inline constexpr LawId kFirstNormalStateLaw = LawId::HystereticSpringEpsd;
-inline constexpr LawId kLastNormalStateLaw = LawId::RockySlidingAdhesionRvd;
-inline constexpr LawId kFirstRollingStateLaw = LawId::LinearSpringEpsd;
-inline constexpr LawId kLastRollingStateLaw = LawId::RockySlidingAdhesionEpsd;
+const char* law_name(LawId law);
+// The instantiated law for a combination (usable in constant expressions);
+// throws std::invalid_argument for one that kLawFamilies x kRollingModels
+// lacks (e.g. linear cohesion with JKR).
+constexpr LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion = false,
+                       TangentialLaw tangential = TangentialLaw::Mindlin, bool adhesion = false) {
+    for (const LawSpec& s : kLawSpecs)
+        if (s.normal == normal && s.rolling == rolling && s.cohesive == cohesion &&
+            s.tangential == tangential && s.adhesive == adhesion)
+            return s.id;
+    if (tangential == TangentialLaw::RockySliding && normal != NormalLaw::RockyHysteresis)
+        throw std::invalid_argument(
+            "contact law not available: the rocky tangential model goes with "
+            "rocky_linear_hysteresis only");
+    if (adhesion && normal != NormalLaw::RockyHysteresis)
+        throw std::invalid_argument(
+            "contact law not available: rocky adhesion goes with rocky_linear_hysteresis only");
+    if (cohesion && normal != NormalLaw::HertzMindlin)
+        throw std::invalid_argument(
+            "contact law not available: linear cohesion goes with hertz_mindlin only");
+    throw std::invalid_argument(
+        "contact law not available: no such combination of normal law, rolling model and "
+        "variants");
+}
+
+// The runs of the per-contact arrays (contacts.hpp): first and last law of each.
+namespace law_table_detail {
+template <class Pred>
+constexpr LawId first_where(Pred p) {
+    for (const LawSpec& s : kLawSpecs)
+        if (p(s)) return s.id;
+    return LawId{};
+}
+template <class Pred>
+constexpr LawId last_where(Pred p) {
+    LawId last{};
+    for (const LawSpec& s : kLawSpecs)
+        if (p(s)) last = s.id;
+    return last;
+}
+inline constexpr auto is_linear = [](const LawSpec& s) {
+    return s.normal == NormalLaw::LinearSpring;
+};
+inline constexpr auto has_state = [](const LawSpec& s) { return keeps_normal_state(s.normal); };
+inline constexpr auto has_rolling = [](const LawSpec& s) { return s.rolling == RollingLaw::Epsd; };
+}  // namespace law_table_detail
+inline constexpr LawId kFirstLinearLaw = law_table_detail::first_where(law_table_detail::is_linear);
+inline constexpr LawId kLastLinearLaw = law_table_detail::last_where(law_table_detail::is_linear);
+inline constexpr LawId kFirstNormalStateLaw =
+    law_table_detail::first_where(law_table_detail::has_state);
+inline constexpr LawId kLastNormalStateLaw =
+    law_table_detail::last_where(law_table_detail::has_state);
+inline constexpr LawId kFirstRollingStateLaw =
+    law_table_detail::first_where(law_table_detail::has_rolling);
+inline constexpr LawId kLastRollingStateLaw =
+    law_table_detail::last_where(law_table_detail::has_rolling);
 
 // The table and the runs agree: row k is LawId k, every law that keeps an
-// array lies in its run and no other law does.
+// array lies in its run and no other law does, the names are distinct.
 inline constexpr bool law_specs_consistent() {
     auto in = [](int k, LawId lo, LawId hi) {
         return k >= static_cast<int>(lo) && k <= static_cast<int>(hi);
@@ -205,25 +243,21 @@ inline constexpr bool law_specs_consistent() {
         if (static_cast<int>(s.id) != k) return false;
         if ((s.normal == NormalLaw::LinearSpring) != in(k, kFirstLinearLaw, kLastLinearLaw))
             return false;
-        const bool normal_state =
-            s.normal == NormalLaw::HystereticSpring || s.normal == NormalLaw::RockyHysteresis;
-        if (normal_state != in(k, kFirstNormalStateLaw, kLastNormalStateLaw)) return false;
+        if (law_table_detail::keeps_normal_state(s.normal) !=
+            in(k, kFirstNormalStateLaw, kLastNormalStateLaw))
+            return false;
         if ((s.rolling == RollingLaw::Epsd) != in(k, kFirstRollingStateLaw, kLastRollingStateLaw))
             return false;
         if (s.adhesive && s.normal != NormalLaw::RockyHysteresis) return false;
         if (s.tangential == TangentialLaw::RockySliding && s.normal != NormalLaw::RockyHysteresis)
             return false;
         if (s.cohesive && s.normal != NormalLaw::HertzMindlin) return false;
+        for (int j = 0; j < k; ++j)
+            if (std::string_view(kLawSpecs[j].name) == s.name) return false;
     }
     return true;
 }
-static_assert(law_specs_consistent(), "kLawSpecs, LawId and the per-contact array runs disagree");
-
-const char* law_name(LawId law);
-// The instantiated law for a combination; throws std::invalid_argument for
-// one that is not in LawId (e.g. linear spring with RVD rolling).
-LawId law_id(NormalLaw normal, RollingLaw rolling, bool cohesion = false,
-             TangentialLaw tangential = TangentialLaw::Mindlin, bool adhesion = false);
+static_assert(law_specs_consistent(), "kLawSpecs and the per-contact array runs disagree");
 
 // Default yield strength of the hysteretic spring when the scene gives none
 // (force-laws.md 6.9, section 9 point 1). UNCONFIRMED: the source shows only
@@ -293,7 +327,7 @@ struct InteractionDef {
 // entries that are not symmetric (Rocky's inv_youngs_i/j) belong to a = the
 // contact's particle i and b = its partner j or the wall.
 struct PairParams {
-    LawId law = LawId::HertzMindlin;
+    LawId law{};              // kLawSpecs[0]: hertz_mindlin
     double e_star = 0.0;      // Pa, equivalent Young's modulus
     double g_star = 0.0;      // Pa, equivalent shear modulus
     double beta = 0.0;        // ln e / sqrt(ln^2 e + pi^2), <= 0

@@ -77,7 +77,8 @@ TEST(BuildScene, RockyTangentialAdhesionAndJkrKeysReachTheEngine) {
         coupling::Simulation sim;
         build_simulation(scene, sim);
         const PairParams& p = sim.dem.table.get(0, 0);
-        EXPECT_EQ(p.law, LawId::RockySlidingAdhesion);
+        EXPECT_EQ(p.law, law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                                TangentialLaw::RockySliding, true));
         EXPECT_DOUBLE_EQ(p.friction, 0.6);
         EXPECT_DOUBLE_EQ(p.dynamic_friction, 0.4);
         EXPECT_DOUBLE_EQ(p.adhesion_distance, 2.0e-6);
@@ -95,7 +96,7 @@ TEST(BuildScene, RockyTangentialAdhesionAndJkrKeysReachTheEngine) {
         coupling::Simulation sim;
         build_simulation(scene, sim);
         const PairParams& p = sim.dem.table.get(0, 0);
-        EXPECT_EQ(p.law, LawId::JkrCdt);
+        EXPECT_EQ(p.law, law_id(NormalLaw::Jkr, RollingLaw::Cdt));
         EXPECT_DOUBLE_EQ(p.surface_energy, 0.05);
         sim.dem.initialize();
         for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.dem.step());

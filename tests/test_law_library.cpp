@@ -325,7 +325,7 @@ TEST(RvdRolling, WorkedCheck_6_2_3) {
         d.rvd_form = form;
         const InteractionTable table({mat}, {d});
         const PairParams& p = table.get(0, 0);
-        EXPECT_EQ(p.law, LawId::HertzMindlinRvd);
+        EXPECT_EQ(p.law, law_id(NormalLaw::HertzMindlin, RollingLaw::Rvd));
         ContactGeometry g{};
         g.normal = {1, 0, 0};
         g.r_eff = 2.5e-3;
@@ -533,7 +533,7 @@ TEST(LinearCohesion, WorkedCheckAndPullOff_6_8) {
     d.cohesion_energy_density = 1e5;
     const InteractionTable table({mat}, {d});
     const PairParams& p = table.get(0, 0);
-    EXPECT_EQ(p.law, LawId::HertzMindlinCohesion);
+    EXPECT_EQ(p.law, law_id(NormalLaw::HertzMindlin, RollingLaw::None, true));
     ContactGeometry g{};
     g.normal = {1, 0, 0};
     g.overlap = 1e-5;

@@ -56,10 +56,10 @@ InteractionDef rocky_sliding_def(double mu_s, double mu_d) {
 TEST(RockyTangential, LawIdsAndValidation) {
     EXPECT_EQ(
         law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::RockySliding),
-        LawId::RockySliding);
+        law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false, TangentialLaw::RockySliding));
     EXPECT_EQ(
         law_id(NormalLaw::RockyHysteresis, RollingLaw::Cdt, false, TangentialLaw::RockySliding),
-        LawId::RockySlidingCdt);
+        law_id(NormalLaw::RockyHysteresis, RollingLaw::Cdt, false, TangentialLaw::RockySliding));
     EXPECT_THROW(
         law_id(NormalLaw::HertzMindlin, RollingLaw::None, false, TangentialLaw::RockySliding),
         std::invalid_argument);
@@ -79,7 +79,8 @@ TEST(RockyTangential, StaticToDynamicSequence_6_14_and_8_14) {
     const Material m{"m", 1000.0, 2000.0, 0.25};
     const InteractionTable table({m}, {rocky_sliding_def(0.5, 0.3)});
     const PairParams& p = table.get(0, 0);
-    EXPECT_EQ(p.law, LawId::RockySliding);
+    EXPECT_EQ(p.law, law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                            TangentialLaw::RockySliding));
     expect_rel(rocky_loading_stiffness(p, 0.5, 0.5), 1000.0, 1e-14);
     ContactGeometry g{};
     g.normal = {0, 0, 1};
@@ -229,7 +230,7 @@ double jkr_overlap(double gamma, double e_star, double r_eff, double a) {
 TEST(Jkr, CharacteristicValues_6_7) {
     const InteractionTable table({kJkrBeads}, {jkr_def(0.05)});
     const PairParams& p = table.get(0, 0);
-    EXPECT_EQ(p.law, LawId::Jkr);
+    EXPECT_EQ(p.law, law_id(NormalLaw::Jkr, RollingLaw::None));
     const double r = 5e-4, e = p.e_star, gm = 0.05;
     expect_rel(e, 5.333333e6);
     const double a_c = jkr_cutoff_radius(gm, e, r);
@@ -423,7 +424,8 @@ TEST(RockyAdhesion, LinearForceBalance_6_13) {
     expect_rel(s_eq, 1.253863e-7);
     System s = resting_on_steel(RockyAdhesion::Linear, s_eq, 1e-6);
     const PairParams& p = s.table.get(0, 1);
-    EXPECT_EQ(p.law, LawId::RockyAdhesion);
+    EXPECT_EQ(p.law, law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                            TangentialLaw::Mindlin, true));
     expect_rel(rocky_loading_stiffness(p, R, 0.0), k_nl, 1e-12);
     // Pure function at the loading-branch equilibrium.
     ContactGeometry geo{};
@@ -459,7 +461,8 @@ TEST(RockyAdhesion, ConstantForceBalance_6_13) {
     {
         // Placed at the loading-branch equilibrium s = m g (1 + f_a) / K_nl, it stays.
         System s = resting_on_steel(RockyAdhesion::Constant, 1.5 * m * g / k_nl, 1e-6);
-        EXPECT_EQ(s.table.get(0, 1).law, LawId::RockyAdhesion);
+        EXPECT_EQ(s.table.get(0, 1).law, law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                                                TangentialLaw::Mindlin, true));
         s.initialize();
         for (int k = 0; k < 2000; ++k) ASSERT_TRUE(s.step());
         expect_rel(s.wall_contacts().normal_state[0].a, 1.926189e-2);

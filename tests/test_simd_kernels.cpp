@@ -261,8 +261,10 @@ std::vector<double> run_bed(bool simd, int threads, const LawSpec& spec, int par
 
 TEST(SimdKernels, WholeRunSameBitsWithAndWithoutSimdOnOneAndTwoThreads) {
     if (!simd_kernels_supported()) GTEST_SKIP() << "no AVX-512 on this CPU";
-    for (LawId law : {LawId::HertzMindlinCdt, LawId::LinearSpringCdt, LawId::HystereticSpringCdt,
-                      LawId::RockyHysteresisCdt}) {
+    for (LawId law : {law_id(NormalLaw::HertzMindlin, RollingLaw::Cdt),
+                      law_id(NormalLaw::LinearSpring, RollingLaw::Cdt),
+                      law_id(NormalLaw::HystereticSpring, RollingLaw::Cdt),
+                      law_id(NormalLaw::RockyHysteresis, RollingLaw::Cdt)}) {
         const LawSpec& spec = law_spec(law);
         const std::vector<double> reference = run_bed(false, 1, spec);
         for (auto [simd, threads] : {std::pair{true, 1}, std::pair{true, 2}, std::pair{false, 2}}) {
