@@ -693,14 +693,29 @@ double mesh_batch_avx512(const KernelContext& ctx, MeshContacts& M, std::uint32_
     return avx512::mesh_batch<Law>(ctx, M, begin, end);
 }
 
-}  // namespace grist
+// The three AVX-512 passes of one law, as the dispatch calls them.
+struct SimdPasses {
+    std::uint32_t (*pair)(const KernelContext&, PairContacts&, std::uint32_t, std::uint32_t, Vec3*,
+                          Vec3*, double&);
+    double (*wall)(const KernelContext&, WallContacts&, std::uint32_t, std::uint32_t);
+    double (*mesh)(const KernelContext&, MeshContacts&, std::uint32_t, std::uint32_t);
+};
+// The passes of the laws k = Share + Shares j of kLawSpecs. Taking their
+// addresses in a table with external linkage makes the translation unit
+// that defines the table emit them, so each of the kSimdShares
+// simd_kernels_laws_*.cpp files compiles a share of however many laws the
+// table has: a new law family or rolling model needs no line here.
+template <int Share, int Shares, int... J>
+constexpr auto simd_passes(std::integer_sequence<int, J...>) {
+    return std::array<SimdPasses, sizeof...(J)>{SimdPasses{
+        &law_pass_avx512<LawOf<Share + Shares * J>>, &wall_batch_avx512<LawOf<Share + Shares * J>>,
+        &mesh_batch_avx512<LawOf<Share + Shares * J>>}...};
+}
+inline constexpr int kSimdShares = 6;
+template <int Share>
+constexpr auto simd_passes_of_share() {
+    return simd_passes<Share, kSimdShares>(
+        std::make_integer_sequence<int, (kLawCount - Share + kSimdShares - 1) / kSimdShares>{});
+}
 
-// Instantiates the three AVX-512 passes of law K of kLawSpecs.
-#define GRIST_SIMD_KERNELS(K)                                                             \
-    template std::uint32_t grist::law_pass_avx512<grist::LawOf<K>>(                       \
-        const grist::KernelContext&, grist::PairContacts&, std::uint32_t, std::uint32_t,  \
-        grist::Vec3*, grist::Vec3*, double&);                                             \
-    template double grist::wall_batch_avx512<grist::LawOf<K>>(                            \
-        const grist::KernelContext&, grist::WallContacts&, std::uint32_t, std::uint32_t); \
-    template double grist::mesh_batch_avx512<grist::LawOf<K>>(                            \
-        const grist::KernelContext&, grist::MeshContacts&, std::uint32_t, std::uint32_t);
+}  // namespace grist

@@ -1,11 +1,10 @@
-// The AVX-512 passes of laws 0-5 of kLawSpecs (materials.hpp), one
-// translation unit per six laws so none takes long to compile
-// (simd_kernels.hpp has the kernels).
+// The AVX-512 passes of the laws k of kLawSpecs (materials.hpp) with
+// k % kSimdShares == 0: one translation unit per share so none takes long
+// to compile (simd_kernels.hpp has the kernels and the table that emits them).
 #include "simd_kernels.hpp"
 
-GRIST_SIMD_KERNELS(0)
-GRIST_SIMD_KERNELS(1)
-GRIST_SIMD_KERNELS(2)
-GRIST_SIMD_KERNELS(3)
-GRIST_SIMD_KERNELS(4)
-GRIST_SIMD_KERNELS(5)
+namespace grist {
+extern const std::array<SimdPasses, simd_passes_of_share<0>().size()> kSimdPassesShare0;
+const std::array<SimdPasses, simd_passes_of_share<0>().size()> kSimdPassesShare0 =
+    simd_passes_of_share<0>();
+}  // namespace grist

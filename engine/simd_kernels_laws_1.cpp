@@ -1,11 +1,10 @@
-// The AVX-512 passes of laws 6-11 of kLawSpecs (materials.hpp), one
-// translation unit per six laws so none takes long to compile
-// (simd_kernels.hpp has the kernels).
+// The AVX-512 passes of the laws k of kLawSpecs (materials.hpp) with
+// k % kSimdShares == 1: one translation unit per share so none takes long
+// to compile (simd_kernels.hpp has the kernels and the table that emits them).
 #include "simd_kernels.hpp"
 
-GRIST_SIMD_KERNELS(6)
-GRIST_SIMD_KERNELS(7)
-GRIST_SIMD_KERNELS(8)
-GRIST_SIMD_KERNELS(9)
-GRIST_SIMD_KERNELS(10)
-GRIST_SIMD_KERNELS(11)
+namespace grist {
+extern const std::array<SimdPasses, simd_passes_of_share<1>().size()> kSimdPassesShare1;
+const std::array<SimdPasses, simd_passes_of_share<1>().size()> kSimdPassesShare1 =
+    simd_passes_of_share<1>();
+}  // namespace grist

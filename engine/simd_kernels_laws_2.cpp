@@ -1,11 +1,10 @@
-// The AVX-512 passes of laws 12-17 of kLawSpecs (materials.hpp), one
-// translation unit per six laws so none takes long to compile
-// (simd_kernels.hpp has the kernels).
+// The AVX-512 passes of the laws k of kLawSpecs (materials.hpp) with
+// k % kSimdShares == 2: one translation unit per share so none takes long
+// to compile (simd_kernels.hpp has the kernels and the table that emits them).
 #include "simd_kernels.hpp"
 
-GRIST_SIMD_KERNELS(12)
-GRIST_SIMD_KERNELS(13)
-GRIST_SIMD_KERNELS(14)
-GRIST_SIMD_KERNELS(15)
-GRIST_SIMD_KERNELS(16)
-GRIST_SIMD_KERNELS(17)
+namespace grist {
+extern const std::array<SimdPasses, simd_passes_of_share<2>().size()> kSimdPassesShare2;
+const std::array<SimdPasses, simd_passes_of_share<2>().size()> kSimdPassesShare2 =
+    simd_passes_of_share<2>();
+}  // namespace grist

@@ -1,11 +1,10 @@
-// The AVX-512 passes of laws 18-23 of kLawSpecs (materials.hpp), one
-// translation unit per six laws so none takes long to compile
-// (simd_kernels.hpp has the kernels).
+// The AVX-512 passes of the laws k of kLawSpecs (materials.hpp) with
+// k % kSimdShares == 3: one translation unit per share so none takes long
+// to compile (simd_kernels.hpp has the kernels and the table that emits them).
 #include "simd_kernels.hpp"
 
-GRIST_SIMD_KERNELS(18)
-GRIST_SIMD_KERNELS(19)
-GRIST_SIMD_KERNELS(20)
-GRIST_SIMD_KERNELS(21)
-GRIST_SIMD_KERNELS(22)
-GRIST_SIMD_KERNELS(23)
+namespace grist {
+extern const std::array<SimdPasses, simd_passes_of_share<3>().size()> kSimdPassesShare3;
+const std::array<SimdPasses, simd_passes_of_share<3>().size()> kSimdPassesShare3 =
+    simd_passes_of_share<3>();
+}  // namespace grist

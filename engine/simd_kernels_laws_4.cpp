@@ -1,11 +1,10 @@
-// The AVX-512 passes of laws 24-29 of kLawSpecs (materials.hpp), one
-// translation unit per six laws so none takes long to compile
-// (simd_kernels.hpp has the kernels).
+// The AVX-512 passes of the laws k of kLawSpecs (materials.hpp) with
+// k % kSimdShares == 4: one translation unit per share so none takes long
+// to compile (simd_kernels.hpp has the kernels and the table that emits them).
 #include "simd_kernels.hpp"
 
-GRIST_SIMD_KERNELS(24)
-GRIST_SIMD_KERNELS(25)
-GRIST_SIMD_KERNELS(26)
-GRIST_SIMD_KERNELS(27)
-GRIST_SIMD_KERNELS(28)
-GRIST_SIMD_KERNELS(29)
+namespace grist {
+extern const std::array<SimdPasses, simd_passes_of_share<4>().size()> kSimdPassesShare4;
+const std::array<SimdPasses, simd_passes_of_share<4>().size()> kSimdPassesShare4 =
+    simd_passes_of_share<4>();
+}  // namespace grist

@@ -1,11 +1,10 @@
-// The AVX-512 passes of laws 30-35 of kLawSpecs (materials.hpp), one
-// translation unit per six laws so none takes long to compile
-// (simd_kernels.hpp has the kernels).
+// The AVX-512 passes of the laws k of kLawSpecs (materials.hpp) with
+// k % kSimdShares == 5: one translation unit per share so none takes long
+// to compile (simd_kernels.hpp has the kernels and the table that emits them).
 #include "simd_kernels.hpp"
 
-GRIST_SIMD_KERNELS(30)
-GRIST_SIMD_KERNELS(31)
-GRIST_SIMD_KERNELS(32)
-GRIST_SIMD_KERNELS(33)
-GRIST_SIMD_KERNELS(34)
-GRIST_SIMD_KERNELS(35)
+namespace grist {
+extern const std::array<SimdPasses, simd_passes_of_share<5>().size()> kSimdPassesShare5;
+const std::array<SimdPasses, simd_passes_of_share<5>().size()> kSimdPassesShare5 =
+    simd_passes_of_share<5>();
+}  // namespace grist
