@@ -581,6 +581,20 @@ struct ContactLaw {
             r.torque_i = r.torque_i - m;
             r.torque_j = r.torque_j + sign * m;
             if constexpr (Audit) audit->rolling = dt * dot(m, w);
+        } else if constexpr (R == RollingLaw::LiggghtsCdt) {
+            // CDT as LIGGGHTS' `rolling_friction cdt`, force-laws.md 6.2.2:
+            //   omega_r = omega_i - omega_j (wall: omega_i relative to the wall)
+            //   M = mu_r F_el R* unit(omega_r), then M -= dot(M, n) n (the twisting
+            //   part removed, no renormalisation); tau_i -= M, tau_j += M.
+            // F_el the elastic normal force clipped at zero (JKR: its repulsive
+            // part), as CDT (section 7); a wall's R* is R_i.
+            const Vec w = g.spin_i - g.spin_j;
+            const Real f_roll = param(p, &PairParams::rolling_friction) * L::positive_part(f_el);
+            const Vec m_full = (f_roll * g.r_eff) * unit_above<L>(w);
+            const Vec m = m_full - dot(m_full, n) * n;
+            r.torque_i = r.torque_i - m;
+            r.torque_j = r.torque_j + m;
+            if constexpr (Audit) audit->rolling = dt * dot(m, w);
         } else if constexpr (R == RollingLaw::Epsd) {
             // EPSD, force-laws.md 6.2.4 (Ai et al. 2011 type C):
             //   omega_rt = (omega_i - omega_j) - dot(., n) n

@@ -39,9 +39,10 @@ enum class TangentialLaw : std::uint8_t {
 };
 enum class RollingLaw : std::uint8_t {
     None,
-    Cdt,   // EDEM standard, 6.1.3 / 6.2.1
-    Rvd,   // EDEM relative velocity dependent, 6.2.3
-    Epsd,  // elastic-plastic spring-dashpot, 6.2.4
+    Cdt,          // EDEM standard, 6.1.3 / 6.2.1
+    Rvd,          // EDEM relative velocity dependent, 6.2.3
+    Epsd,         // elastic-plastic spring-dashpot, 6.2.4
+    LiggghtsCdt,  // LIGGGHTS `rolling_friction cdt`, 6.2.2
 };
 
 // The laws instantiated by the engine: one kernel per entry of kLawSpecs,
@@ -87,12 +88,13 @@ inline constexpr LawFamily kLawFamilies[] = {
 };
 struct RollingModel {
     RollingLaw law;
-    const char* name = "";  // its part of the law's name
+    const char* name = "";  // its part of the law's name: "+" and its scene value (rolling_model)
 };
 inline constexpr RollingModel kRollingModels[] = {{RollingLaw::None, ""},
                                                   {RollingLaw::Cdt, "+cdt"},
                                                   {RollingLaw::Rvd, "+rvd"},
-                                                  {RollingLaw::Epsd, "+epsd"}};
+                                                  {RollingLaw::Epsd, "+epsd"},
+                                                  {RollingLaw::LiggghtsCdt, "+cdt_liggghts"}};
 
 inline constexpr int kLawCount =
     static_cast<int>(std::size(kLawFamilies) * std::size(kRollingModels));

@@ -480,9 +480,7 @@ BuiltScene build_simulation(const Scene& scene, coupling::Simulation& sim,
         def.restitution = d.restitution;
         def.friction = d.friction;
         def.rolling_friction = d.rolling_friction;
-        def.rolling = d.rolling_model == RollingKind::Rvd    ? RollingLaw::Rvd
-                      : d.rolling_model == RollingKind::Epsd ? RollingLaw::Epsd
-                                                             : RollingLaw::Cdt;
+        def.rolling = d.rolling_model;
         if (d.rolling_damping) def.rolling_damping = *d.rolling_damping;
         def.characteristic_velocity = d.characteristic_velocity.value_or(impact_speed);
         def.yield_strength = d.yield_strength.value_or(0.0);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "materials.hpp"
 #include "vec3.hpp"
 
 namespace grist::scene {
@@ -51,7 +52,8 @@ struct HeatDef {
 
 enum class LawKind { HertzMindlin, LinearSpring, HystereticSpring, RockyLinearHysteresis, Jkr };
 enum class AdhesionKind { None, Constant, Linear };
-enum class RollingKind { Cdt, Rvd, Epsd };
+// (The rolling model of an interaction is the engine's RollingLaw;
+// kRollingModels in engine/materials.hpp lists them with their scene values.)
 
 // interactions[].bond: bonded particles (force-laws.md 6.5).
 struct BondDefScene {
@@ -70,7 +72,7 @@ struct InteractionDefScene {
     double restitution = 0.5;                       // (0, 1]
     double friction = 0.5;                          // >= 0
     double rolling_friction = 0.0;                  // >= 0
-    RollingKind rolling_model = RollingKind::Cdt;   // used when rolling_friction > 0
+    RollingLaw rolling_model = RollingLaw::Cdt;     // used when rolling_friction > 0
     std::optional<double> rolling_damping;          // epsd only: eta_r >= 0 (default 0.3)
     std::optional<double> characteristic_velocity;  // m/s > 0; linear spring only
     // hysteretic_spring (force-laws.md 6.9)

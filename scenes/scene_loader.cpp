@@ -844,12 +844,15 @@ void Loader::read_interactions(const Val& v, Scene& s) {
             if (auto x = non_negative(*n, "")) d.rolling_friction = *x;
         std::optional<std::string> rolling;
         if (auto n = m.get("rolling_model")) {
-            rolling = choice(*n, {"cdt", "rvd", "epsd"});
-            if (rolling) {
-                d.rolling_model = *rolling == "rvd"    ? RollingKind::Rvd
-                                  : *rolling == "epsd" ? RollingKind::Epsd
-                                                       : RollingKind::Cdt;
-            }
+            // The scene values are the engine's rolling model names (kRollingModels).
+            Keys models;
+            for (const RollingModel& r : kRollingModels)
+                if (r.law != RollingLaw::None) models.push_back(r.name + 1);  // without the '+'
+            rolling = choice(*n, models);
+            if (rolling)
+                for (const RollingModel& r : kRollingModels)
+                    if (r.law != RollingLaw::None && *rolling == r.name + 1)
+                        d.rolling_model = r.law;
             if (!m.has("rolling_friction"))
                 error_key(*n,
                           "rolling_model needs rolling_friction > 0 (without it no rolling model "

@@ -425,13 +425,45 @@ RollResult run_roll(RollingLaw model, double mu_r, double v0, double slope, doub
     return out;
 }
 
+// LIGGGHTS' CDT, force-laws.md 6.2.2, one evaluation: M = mu_r F_el R*
+// unit(omega_i - omega_j) without its part along n; tau_i = -M, tau_j = +M.
+// Pair of equal spheres R = 5 mm along x with F_el = 10 N (Hertz), spins
+// (3, 0, 10) and (-1, 0, 0) rad/s: omega_r = (4, 0, 10), unit (0.3714, 0,
+// 0.9285), its twisting part (along n = x) removed: M = 0.02 x 10 x 2.5e-3 x
+// (0, 0, 0.9285) = (0, 0, 4.642e-4) N m (closed form; 1e-12 relative). The
+// twist is not resisted; R* not R_i is the lever (unlike EDEM's CDT, 6.2.1).
+TEST(RollingFriction, LiggghtsCdtSingleEvaluation_6_2_2) {
+    InteractionDef d;
+    d.rolling_friction = 0.02;
+    d.rolling = RollingLaw::LiggghtsCdt;
+    const InteractionTable table({Material{"glass", 2500.0, 5e7, 0.25}}, {d});
+    const PairParams& p = table.get(0, 0);
+    ContactGeometry g{};
+    g.normal = {1, 0, 0};
+    g.r_eff = 2.5e-3;
+    g.m_eff = 1e-4;
+    g.overlap = std::pow(10.0 / ((4.0 / 3.0) * p.e_star * std::sqrt(g.r_eff)), 2.0 / 3.0);
+    set_sphere_extents(g, 5e-3, 5e-3);
+    g.spin_i = {3, 0, 10};
+    g.spin_j = {-1, 0, 0};
+    Vec3 xi{};
+    const ContactResult r =
+        ContactLaw<NormalLaw::HertzMindlin, RollingLaw::LiggghtsCdt>::apply(p, g, 0.0, {}, xi);
+    expect_rel(r.normal_force, 10.0);
+    const double m_z = 0.02 * 10.0 * 2.5e-3 * 10.0 / std::sqrt(116.0);
+    EXPECT_NEAR(r.torque_i.z, -m_z, 1e-12 * m_z);
+    EXPECT_NEAR(r.torque_j.z, m_z, 1e-12 * m_z);
+    EXPECT_NEAR(r.torque_i.x, 0.0, 1e-15);  // no twisting resistance
+    EXPECT_NEAR(r.torque_i.y, 0.0, 1e-15);
+}
+
 TEST(RollingFriction, FlatWallDeceleration_8_11) {
     // (5/7) mu_r g = 0.7007143 m/s^2; stop after 0.1427115 s over 7.135576e-3 m (1 %).
-    for (RollingLaw model : {RollingLaw::Cdt, RollingLaw::Rvd, RollingLaw::Epsd}) {
+    for (const RollingModel& m : kRollingModels) {
+        if (m.law == RollingLaw::None) continue;
+        const RollingLaw model = m.law;
         const RollResult r = run_roll(model, 0.1, 0.1, 0.0, 0.3);
-        const char* name = model == RollingLaw::Cdt   ? "cdt"
-                           : model == RollingLaw::Rvd ? "rvd"
-                                                      : "epsd";
+        const char* name = m.name + 1;
         std::printf("%s: a %.7f stop %.7f s at %.7e m, final |v| %.3e |w| %.3e\n", name,
                     r.deceleration, r.stop_time, r.stop_distance, r.final_speed, r.final_spin);
         EXPECT_NEAR(r.deceleration, 0.7007143, 0.01 * 0.7007143) << name;
@@ -470,7 +502,9 @@ TEST(RollingFriction, EveryNormalLawWithEveryRollingModel_8_11) {
         {NormalLaw::RockyHysteresis, TangentialLaw::RockySliding, "rocky_linear_hysteresis+rocky"},
         {NormalLaw::Jkr, TangentialLaw::Mindlin, "jkr (gamma 0)"}};
     for (const Case& c : cases)
-        for (RollingLaw model : {RollingLaw::Cdt, RollingLaw::Rvd, RollingLaw::Epsd}) {
+        for (const RollingModel& m : kRollingModels) {
+            if (m.law == RollingLaw::None) continue;
+            const RollingLaw model = m.law;
             const LawId id = law_id(c.normal, model, false, c.tangential);
             EXPECT_EQ(law_spec(id).normal, c.normal);
             EXPECT_EQ(law_spec(id).rolling, model);
@@ -497,7 +531,9 @@ TEST(RollingFriction, EveryNormalLawWithEveryRollingModel_8_11) {
 // (5/7) mu_r g (1 + f_a) = 1.0510714 m/s^2 for f_a = 0.5 (1 %).
 TEST(RollingFriction, RockyAdhesionWithEveryRollingModel_6_13_8_11) {
     for (TangentialLaw t : {TangentialLaw::Mindlin, TangentialLaw::RockySliding})
-        for (RollingLaw model : {RollingLaw::Cdt, RollingLaw::Rvd, RollingLaw::Epsd}) {
+        for (const RollingModel& m : kRollingModels) {
+            if (m.law == RollingLaw::None) continue;
+            const RollingLaw model = m.law;
             const LawId id = law_id(NormalLaw::RockyHysteresis, model, false, t, true);
             EXPECT_TRUE(law_spec(id).adhesive);
             // v0 = 0.2 m/s: still rolling at the end of the window (t = 0.1 s).

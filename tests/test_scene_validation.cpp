@@ -317,7 +317,7 @@ TEST_F(SceneValidation, ContactLawLibraryPart2KeysLoad) {
 
 TEST_F(SceneValidation, ContactLawLibraryKeysLoad) {
     using grist::scene::LawKind;
-    using grist::scene::RollingKind;
+    using RollingKind = grist::RollingLaw;
     const std::string one = "  - materials: [sand, sand]\n";
     {
         const Scene s = load(
@@ -856,7 +856,7 @@ const BadCase kBadCases[] = {
      "    tangential_stiffness_ratio: 0.8"},
     {"RollingModelUnknown", "    rolling_friction: 0.01",
      "    rolling_friction: 0.01\n    rolling_model: rdv", "interactions[0].rolling_model",
-     "rolling_model 'rdv' is not one of cdt, rvd, epsd; did you mean 'rvd'?",
+     "rolling_model 'rdv' is not one of cdt, rvd, epsd, cdt_liggghts; did you mean 'rvd'?",
      "    rolling_model: rdv"},
     {"RollingModelWithoutRollingFriction", "    characteristic_velocity: 2.0",
      "    characteristic_velocity: 2.0\n    rolling_model: cdt", "interactions[1].rolling_model",
