@@ -479,28 +479,16 @@ decltype(auto) with_law(LawId law, F&& f) {
                           std::make_integer_sequence<int, kLawCount>{});
 }
 
-// `audit` picks the audited kernels (energy audit on): one branch per batch.
-inline RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C,
-                                       std::uint32_t lo, std::uint32_t hi, Vec3* force,
-                                       Vec3* torque, bool audit = false) {
-    return with_law(law, [&]<class Law>() {
-        return audit ? pair_range<Law, true>(ctx, C, lo, hi, force, torque)
-                     : pair_range<Law>(ctx, C, lo, hi, force, torque);
-    });
-}
-
-inline double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W,
-                                  std::uint32_t b, std::uint32_t e, bool audit = false) {
-    return with_law(law, [&]<class Law>() {
-        return audit ? wall_batch<Law, true>(ctx, W, b, e) : wall_batch<Law>(ctx, W, b, e);
-    });
-}
-
-inline double dispatch_mesh_batch(LawId law, const KernelContext& ctx, MeshContacts& M,
-                                  std::uint32_t b, std::uint32_t e, bool audit = false) {
-    return with_law(law, [&]<class Law>() {
-        return audit ? mesh_batch<Law, true>(ctx, M, b, e) : mesh_batch<Law>(ctx, M, b, e);
-    });
-}
+// The one switch on the law of a batch or range (with_law), for the force
+// pass; `audit` picks the audited kernels (energy audit on): one branch per
+// batch. Defined in contact_dispatch_{pairs,walls,meshes}.cpp, one
+// translation unit each, since each instantiates its kernels for every law.
+RangeResult dispatch_pair_range(LawId law, const KernelContext& ctx, PairContacts& C,
+                                std::uint32_t lo, std::uint32_t hi, Vec3* force, Vec3* torque,
+                                bool audit = false);
+double dispatch_wall_batch(LawId law, const KernelContext& ctx, WallContacts& W, std::uint32_t b,
+                           std::uint32_t e, bool audit = false);
+double dispatch_mesh_batch(LawId law, const KernelContext& ctx, MeshContacts& M, std::uint32_t b,
+                           std::uint32_t e, bool audit = false);
 
 }  // namespace grist
