@@ -419,14 +419,15 @@ struct WallRows {
     }
 };
 
-// Field `field` of rows [m, m + 8) of an array of structs, as lanes.
+// A field of eight consecutive structs T as lanes: `field` points at the
+// first struct's field (rows[m].field); lane L reads rows[m + L].field.
+// (The first argument only names T.)
 template <class T>
-GRIST_AVX512 D8 row_lanes(const T* rows, const double* field) {
+GRIST_AVX512 D8 row_lanes(const T*, const double* field) {
     constexpr int kStride = static_cast<int>(sizeof(T) / sizeof(double));
     static_assert(sizeof(T) % sizeof(double) == 0);
     const __m256i index =
         _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(kStride));
-    (void)rows;
     return gather(field, index);
 }
 template <class T>
