@@ -76,15 +76,31 @@ struct OffsetContactGeometryT : ContactGeometryT<L> {
 
 // Per-contact state beyond the tangential spring, kept only by the laws that
 // need it (force-laws.md section 5), zero at contact creation and reset when
-// the contact ends (section 5 rule 3). Storage of three numbers; each law
-// names what it keeps in them (NormalSlot<...>::eval, ContactLaw::apply):
-// Walton-Braun (6.9) a = residual overlap delta0; Rocky (6.12) a = previous
-// normal force F_n_prev, b = previous overlap s_prev; Rocky tangential (6.14)
-// c = the sliding flag (1 sliding, 0 sticking).
+// the contact ends (section 5 rule 3). This is its storage, three numbers
+// that the contact lists keep, carry and hand over without knowing them;
+// the laws read and write it only through their named state below, which
+// is where the numbers get their meaning (and the only place).
 template <class L>
 struct NormalStateT {
     typename L::Real a{}, b{}, c{};
     bool operator==(const NormalStateT&) const = default;
+};
+
+// Walton-Braun's contact state (the hysteretic spring, 6.9), named over its storage.
+template <class L>
+struct WaltonBraunState {
+    typename L::Real& residual_overlap;  // delta0, m: where the unloading line meets F = 0
+    explicit WaltonBraunState(NormalStateT<L>& s) : residual_overlap(s.a) {}
+};
+// Rocky's contact state (6.12; the sliding flag with its tangential law,
+// 6.14), named over its storage.
+template <class L>
+struct RockyState {
+    typename L::Real& previous_force;    // F_n_prev, N
+    typename L::Real& previous_overlap;  // s_prev, m
+    typename L::Real& sliding;           // 1 sliding, 0 sticking (false at contact creation)
+    explicit RockyState(NormalStateT<L>& s)
+        : previous_force(s.a), previous_overlap(s.b), sliding(s.c) {}
 };
 
 // What a law returns for one contact.
@@ -219,7 +235,7 @@ struct NormalSlot<NormalLaw::HystereticSpring> {
         const Real k2_ratio = param(p, &PairParams::hyst_k2_ratio);
         const Real k1 = param(p, &PairParams::hyst_k1_per_radius) * g.r_eff;
         const Real k2 = k2_ratio * k1;
-        Real& delta0 = state.a;  // the residual overlap
+        Real& delta0 = WaltonBraunState<L>(state).residual_overlap;
         const auto loading = L::less(k1 * delta, k2 * (delta - delta0));
         const auto unloading = L::both(L::negate(loading), L::greater(delta, delta0));
         const Real zero = L::splat(0.0);
@@ -252,8 +268,9 @@ struct NormalSlot<NormalLaw::RockyHysteresis> {
         using Real = typename L::Real;
         const Real k_nl = rocky_stiffness(p, g);
         const Real s = g.overlap;
-        Real& f_prev = state.a;  // the previous normal force
-        Real& s_prev = state.b;  // the previous overlap
+        const RockyState<L> kept(state);
+        Real& f_prev = kept.previous_force;
+        Real& s_prev = kept.previous_overlap;
         const Real ds = s - s_prev;
         const Real f = L::select(
             L::greater_equal(ds, L::splat(0.0)),
@@ -328,8 +345,9 @@ struct ContactLaw {
     static_assert(T == TangentialLaw::Mindlin || N == NormalLaw::RockyHysteresis);
     static constexpr bool has_normal_state =
         N == NormalLaw::HystereticSpring || N == NormalLaw::RockyHysteresis;
-    // How many of the three NormalState numbers the law keeps (a; a, b; a, b, c):
-    // the kernels load and store only those.
+    // How many of the three NormalState numbers the law keeps (its named
+    // state: WaltonBraunState 1, RockyState 2, with Rocky's tangential law
+    // 3): the kernels load and store only those.
     static constexpr int state_fields = N == NormalLaw::HystereticSpring   ? 1
                                         : N != NormalLaw::RockyHysteresis  ? 0
                                         : T == TangentialLaw::RockySliding ? 3
@@ -375,8 +393,9 @@ struct ContactLaw {
             const Mask touching = L::greater(g.overlap, zero);
             NormalStateT<L> evaluated = state;
             const NormalStiffnessT<L> in_contact = NormalSlot<N>::eval(p, g, lin, evaluated);
-            state.a = L::select(touching, evaluated.a, zero);
-            state.b = L::select(touching, evaluated.b, zero);
+            const RockyState<L> kept(state), fresh(evaluated);
+            kept.previous_force = L::select(touching, fresh.previous_force, zero);
+            kept.previous_overlap = L::select(touching, fresh.previous_overlap, zero);
             s.elastic_force = L::select(touching, in_contact.elastic_force, zero);
             s.normal_damping = L::select(touching, in_contact.normal_damping, zero);
             s.tangent_stiffness =
@@ -453,7 +472,7 @@ struct ContactLaw {
             // consistent with the capped force.
             f_t = (-s.tangent_stiffness) * xi;
             const Real f_dyn = param(p, &PairParams::dynamic_friction) * L::positive_part(f_ref);
-            Real& sliding = state.c;  // the sliding flag
+            Real& sliding = RockyState<L>(state).sliding;
             const Real ft2 = dot(f_t, f_t);
             const Mask cap =
                 L::select_mask(L::equal(sliding, zero), L::greater(ft2, f_limit * f_limit),
