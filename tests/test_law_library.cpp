@@ -68,7 +68,8 @@ TEST(HystereticSpring, StiffnessesAndCyclicPath_6_9_and_8_7) {
     // Loading on the K1 line to delta_a.
     const double da = 1.0e-4;
     for (double d : {2.0e-5, 5.0e-5, da}) expect_rel(force_at(d), k1 * d, 1e-12);
-    expect_rel(st.a, da * (1.0 - 0.25), 1e-12);  // delta0 = delta (1 - K1/K2)
+    expect_rel(WaltonBraunState<Width1>(st).residual_overlap, da * (1.0 - 0.25),
+               1e-12);  // delta0 = delta (1 - K1/K2)
     // Unload part-way, then reload: slope K2, back on the K1 line exactly at delta_a.
     const double fb = force_at(0.9e-4);
     expect_rel(fb, k2 * (0.9e-4 - 0.75e-4), 1e-12);
@@ -78,7 +79,7 @@ TEST(HystereticSpring, StiffnessesAndCyclicPath_6_9_and_8_7) {
     expect_rel(force_at(1.1e-4), k1 * 1.1e-4, 1e-12);  // loading again past delta_a
     // Unloaded while still overlapping: no force, delta0 follows delta down.
     EXPECT_EQ(force_at(0.5e-4), 0.0);
-    EXPECT_EQ(st.a, 0.5e-4);
+    EXPECT_EQ(WaltonBraunState<Width1>(st).residual_overlap, 0.5e-4);
     // Reloading from there follows K2 until it meets the K1 line.
     expect_rel(force_at(0.6e-4), k2 * 0.1e-4, 1e-9);
     // Evaluating twice at one overlap changes nothing (the dt = 0 evaluation

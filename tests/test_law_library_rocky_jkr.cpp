@@ -27,6 +27,12 @@
 namespace grist {
 namespace {
 
+// The Rocky elastic force of the first analytic-wall contact (its named state).
+double wall_elastic_force(const System& s) {
+    NormalState stored = s.wall_contacts().normal_state[0];
+    return RockyState<Width1>(stored).previous_force;
+}
+
 constexpr double kRel = 1e-6;
 constexpr double kPi = std::numbers::pi;
 
@@ -117,7 +123,7 @@ TEST(RockyTangential, StaticToDynamicSequence_6_14_and_8_14) {
         ++k;
         expect_rel(r.normal_force, 1.0, 1e-12);
         EXPECT_NEAR(r.force_i.x, e.force, 1e-12) << "step " << k;
-        EXPECT_EQ(st.c != 0.0, e.sliding) << "step " << k;
+        EXPECT_EQ(RockyState<Width1>(st).sliding != 0.0, e.sliding) << "step " << k;
         EXPECT_EQ(r.force_i.y, 0.0);
         worst = std::max(worst, std::fabs(r.force_i.x - e.force));
     }
@@ -159,7 +165,8 @@ TEST(RockyTangential, SlidingSphereDeceleratesAtDynamicFriction) {
         if (k == k1) v1 = s.particles.velocity[0].x;
         if (k == k2) v2 = s.particles.velocity[0].x;
         ASSERT_EQ(s.wall_contacts().normal_state.size(), 1u);
-        const bool sliding = s.wall_contacts().normal_state[0].c != 0.0;
+        NormalState wall_state = s.wall_contacts().normal_state[0];
+        const bool sliding = RockyState<Width1>(wall_state).sliding != 0.0;
         if (was_sliding && !sliding && t_flag == 0.0) t_flag = s.time;
         was_sliding = was_sliding || sliding;
     }
@@ -440,17 +447,18 @@ TEST(RockyAdhesion, LinearForceBalance_6_13) {
     Vec3 xi{}, rolling{};
     NormalState st;
     const ContactResult r = RockyAdhesionLaw::apply(p, geo, 0.0, {}, xi, st, rolling);
-    expect_rel(st.a, 0.1253236);                    // elastic force
-    expect_rel(r.normal_force - st.a, -0.1124824);  // adhesive force
-    expect_rel(r.normal_force, 1.284126e-2);        // net = m g
+    const double elastic = RockyState<Width1>(st).previous_force;
+    expect_rel(elastic, 0.1253236);                    // elastic force
+    expect_rel(r.normal_force - elastic, -0.1124824);  // adhesive force
+    expect_rel(r.normal_force, 1.284126e-2);           // net = m g
     // Integrated: placed at that overlap at rest, it stays (the force balance holds).
     s.initialize();
     for (int k = 0; k < 2000; ++k) ASSERT_TRUE(s.step());
     const double overlap = R - s.particles.position[0].z;
     std::printf("rocky linear adhesion: overlap %.9e (%.9e), elastic %.9e N\n", overlap, s_eq,
-                s.wall_contacts().normal_state[0].a);
+                wall_elastic_force(s));
     expect_rel(overlap, s_eq);
-    expect_rel(s.wall_contacts().normal_state[0].a, 0.1253236);
+    expect_rel(wall_elastic_force(s), 0.1253236);
 }
 
 TEST(RockyAdhesion, ConstantForceBalance_6_13) {
@@ -465,7 +473,7 @@ TEST(RockyAdhesion, ConstantForceBalance_6_13) {
                                                 TangentialLaw::Mindlin, true));
         s.initialize();
         for (int k = 0; k < 2000; ++k) ASSERT_TRUE(s.step());
-        expect_rel(s.wall_contacts().normal_state[0].a, 1.926189e-2);
+        expect_rel(wall_elastic_force(s), 1.926189e-2);
         expect_rel(R - s.particles.position[0].z, 1.5 * m * g / k_nl);
     }
     {
@@ -483,7 +491,7 @@ TEST(RockyAdhesion, ConstantForceBalance_6_13) {
         const int steps = 40000 + window;
         for (int k = 0; k < steps; ++k) {
             ASSERT_TRUE(s.step());
-            if (k >= steps - window) sum += s.wall_contacts().normal_state[0].a;
+            if (k >= steps - window) sum += wall_elastic_force(s);
         }
         std::printf("rocky constant adhesion after a drop: mean elastic %.9e N (expected %.9e)\n",
                     sum / window, 1.5 * m * g);
