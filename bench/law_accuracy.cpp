@@ -24,6 +24,8 @@
 // a dense bed, which is what a user pays.
 //
 //   build/bench/law_accuracy [--out DIR (default build/bench/accuracy)] [--quick]
+//   build/bench/law_accuracy --every-law-cost   every row of kLawSpecs, scalar
+//                                              against AVX-512 kernels
 //
 // Writes DIR/law_accuracy.csv, DIR/law_accuracy.md, DIR/law_accuracy.png
 // (gnuplot) and DIR/law_cost.csv. docs/accuracy.md is written from a run of
@@ -266,8 +268,9 @@ struct Cost {
     double particle_steps_per_second = 0.0;
 };
 
-Cost bed_cost(const InteractionDef& def, double dt, int steps) {
+Cost bed_cost(const InteractionDef& def, double dt, int steps, bool simd = true) {
     System s = make_system(def, dt);
+    s.simd_kernels = simd;
     s.gravity = Vec3{0, 0, -9.81};
     s.neighbor.skin = 0.5 * kRadius;
     constexpr int kSide = 16;
@@ -339,17 +342,58 @@ void write_atomic(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
+// Every row of kLawSpecs on the cost bed, its scalar kernels (width 1) and
+// its AVX-512 kernels (width 8) interleaved, at one dt every law is stable
+// at: ns per contact-step of each, to DIR/law_cost_every_law.csv. The law's
+// keys as the tests set them (rolling friction 0.05, cohesion 2e5 J/m^3,
+// Rocky adhesion linear over 5e-5 m, JKR gamma as in laws()).
+int every_law_cost(const fs::path& out, double dt, int rounds) {
+    std::ostringstream csv;
+    csv << "law,ns_per_contact_step_width1,ns_per_contact_step_width8,speedup\n";
+    for (const LawSpec& spec : kLawSpecs) {
+        InteractionDef d;
+        d.restitution = kRestitution;
+        d.friction = kFriction;
+        d.normal = spec.normal;
+        d.rolling = spec.rolling == RollingLaw::None ? RollingLaw::Cdt : spec.rolling;
+        d.rolling_friction = spec.rolling == RollingLaw::None ? 0.0 : 0.05;
+        d.cohesion_energy_density = spec.cohesive ? 2e5 : 0.0;
+        d.tangential = spec.tangential;
+        d.dynamic_friction =
+            spec.tangential == TangentialLaw::RockySliding ? 0.8 * kFriction : -1.0;
+        d.adhesion = spec.adhesive ? RockyAdhesion::Linear : RockyAdhesion::None;
+        d.adhesion_distance = spec.adhesive ? 5e-5 : 0.0;
+        d.adhesion_stiffness_ratio = spec.adhesive ? 0.1 : 0.0;
+        d.surface_energy = spec.normal == NormalLaw::Jkr ? kSurfaceEnergy : 0.0;
+        d.characteristic_velocity = kSpeed;
+        double scalar = 1e300, simd = 1e300;  // fastest of the rounds
+        for (int r = 0; r < rounds; ++r) {
+            scalar = std::min(scalar, bed_cost(d, dt, 300, false).ns_per_contact_step);
+            simd = std::min(simd, bed_cost(d, dt, 300, true).ns_per_contact_step);
+        }
+        std::printf("%-58s %7.1f ns scalar %7.1f ns AVX-512 (%.2fx)\n", spec.name, scalar, simd,
+                    scalar / simd);
+        csv << spec.name << ',' << fmt(scalar) << ',' << fmt(simd) << ',' << fmt(scalar / simd)
+            << '\n';
+    }
+    write_atomic(out / "law_cost_every_law.csv", csv.str());
+    std::printf("wrote %s/law_cost_every_law.csv\n", out.c_str());
+    return 0;
+}
+
 int main(int argc, char** argv) {
     fs::path out = "build/bench/accuracy";
-    bool quick = false;
+    bool quick = false, every_law = false;
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
         if (arg == "--out" && a + 1 < argc)
             out = argv[++a];
         else if (arg == "--quick")
             quick = true;
+        else if (arg == "--every-law-cost")
+            every_law = true;
         else {
-            std::fprintf(stderr, "usage: law_accuracy [--out DIR] [--quick]\n");
+            std::fprintf(stderr, "usage: law_accuracy [--out DIR] [--quick] [--every-law-cost]\n");
             return 2;
         }
     }
@@ -380,6 +424,7 @@ int main(int argc, char** argv) {
             dt_cost = std::min(dt_cost, reference[l].back().contact_time / 50.0);
         }
     }
+    if (every_law) return every_law_cost(out, dt_cost, 3);
     std::vector<Cost> cost(all.size());
     std::ostringstream cost_csv;
     cost_csv << "law,ns_per_contact_step,contacts_per_particle,particle_steps_per_second\n";
