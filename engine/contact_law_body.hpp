@@ -746,6 +746,13 @@ struct ContactLaw {
     }
 };
 
+// A sphere's arm along the normal to the contact point, the middle of the
+// overlap: R - delta/2 (the one rule for every contact kind of a sphere).
+template <class Real>
+inline Real sphere_lever(Real radius, Real overlap) {
+    return radius - 0.5 * overlap;
+}
+
 // The geometry of two spheres in lanes (centres x, velocities v, spins w,
 // opening half kicks hk, radii r, masses m): normal from the centre of i
 // towards j, overlap r_i + r_j - |x_j - x_i|, each arm from a centre to the
@@ -768,8 +775,8 @@ inline ContactGeometryT<L> sphere_pair_geometry(
     g.normal = L::select(L::greater(dist, L::splat(0.0)), (1.0 / dist) * d, x_axis);
     const Vec& n = g.normal;
     g.overlap = rsum - dist;
-    g.lever_i = r_i - 0.5 * g.overlap;
-    g.lever_j = r_j - 0.5 * g.overlap;
+    g.lever_i = sphere_lever(r_i, g.overlap);
+    g.lever_j = sphere_lever(r_j, g.overlap);
     // v_c = (v_i + w_i x r_ic) - (v_j + w_j x r_jc), r_ic = lever_i n, r_jc = -lever_j n
     g.contact_velocity = (v_i + g.lever_i * cross(w_i, n)) - (v_j - g.lever_j * cross(w_j, n));
     g.normal_rate_correction = dot(hk_i - hk_j, n);

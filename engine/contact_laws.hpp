@@ -162,8 +162,8 @@ inline double jkr_stored_energy(double gamma, double e_star, double r_eff, doubl
 // the radii (r_j = 0: a wall, no arm, L_j = L_i), as sphere_pair_geometry and
 // wall_contact_geometry fill them. For tests and single-contact studies.
 inline void set_sphere_extents(ContactGeometry& g, double r_i, double r_j) {
-    g.lever_i = r_i - 0.5 * g.overlap;
-    g.lever_j = r_j > 0.0 ? r_j - 0.5 * g.overlap : 0.0;
+    g.lever_i = sphere_lever(r_i, g.overlap);
+    g.lever_j = r_j > 0.0 ? sphere_lever(r_j, g.overlap) : 0.0;
     g.rolling_radius_i = r_i;
     g.rolling_radius_j = r_j;
     g.size_i = 2.0 * r_i;

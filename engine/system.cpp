@@ -1119,7 +1119,7 @@ void System::accumulate_mesh_wear(double load_dt) {
             // The relative velocity the law saw (wall_contact_geometry), from
             // the slot's overlap and contact point: recomputed here rather
             // than stored, so scenes without wear keep no per-slot array.
-            const double lever = P.radius[p] - 0.5 * M.overlap[slot];
+            const double lever = sphere_lever(P.radius[p], M.overlap[slot]);
             const Vec3 vc = P.velocity[p] + lever * cross(P.angular_velocity[p], n) -
                             w.contact_velocity_at(M.slot_point[slot], n);
             add_contact_wear(*w.wear, M.triangle[slot], M.slot_force[slot], n, vc, load_dt);
