@@ -440,45 +440,6 @@ double mesh_batch(const KernelContext& ctx, MeshContacts& M, std::uint32_t begin
     return ratio;
 }
 
-// The kernel type of law k: its row of kLawSpecs (materials.hpp).
-template <int K>
-using LawOf = ContactLaw<kLawSpecs[K].normal, kLawSpecs[K].rolling, kLawSpecs[K].cohesive,
-                         kLawSpecs[K].tangential, kLawSpecs[K].adhesive>;
-
-template <LawId L>
-using LawType = LawOf<static_cast<int>(L)>;
-// Names for the laws the tests drive directly.
-using HertzMindlinLaw = LawType<law_id(NormalLaw::HertzMindlin, RollingLaw::None)>;
-using HertzMindlinCdtLaw = LawType<law_id(NormalLaw::HertzMindlin, RollingLaw::Cdt)>;
-using LinearSpringLaw = LawType<law_id(NormalLaw::LinearSpring, RollingLaw::None)>;
-using HystereticSpringLaw = LawType<law_id(NormalLaw::HystereticSpring, RollingLaw::None)>;
-using RockyHysteresisLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None)>;
-using RockySlidingLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
-                                       TangentialLaw::RockySliding)>;
-using RockyAdhesionLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
-                                        TangentialLaw::Mindlin, true)>;
-using JkrLaw = LawType<law_id(NormalLaw::Jkr, RollingLaw::None)>;
-
-template <class F, int... K>
-decltype(auto) with_law_index(int law, F&& f, std::integer_sequence<int, K...>) {
-    using Result = decltype(f.template operator()<LawOf<0>>());
-    if constexpr (std::is_void_v<Result>) {
-        (void)((law == K ? (f.template operator()<LawOf<K>>(), true) : false) || ...);
-    } else {
-        Result result{};
-        (void)((law == K ? (result = f.template operator()<LawOf<K>>(), true) : false) || ...);
-        return result;
-    }
-}
-
-// Runs f.template operator()<Law>() for the law's type: the one switch on
-// the law, taken once per batch or range.
-template <class F>
-decltype(auto) with_law(LawId law, F&& f) {
-    return with_law_index(static_cast<int>(law), std::forward<F>(f),
-                          std::make_integer_sequence<int, kLawCount>{});
-}
-
 // The one switch on the law of a batch or range (with_law), for the force
 // pass; `audit` picks the audited kernels (energy audit on): one branch per
 // batch. Defined in contact_dispatch_{pairs,walls,meshes}.cpp, one

@@ -200,6 +200,12 @@ struct NormalSlot<NormalLaw::HertzMindlin> {
         return {(2.0 / 3.0) * s_n * overlap, c_n, s_t,
                 c_n * param(p, &PairParams::hm_stiffness_ratio_sqrt)};
     }
+    // The contact duration the time step is chosen from (force-laws.md
+    // section 4): Hertz's at the impact speed (the LIGGGHTS form).
+    template <class G>
+    static double contact_time(const PairParams& p, const G& g, double impact_speed) {
+        return hertz_contact_time(g.m_eff, g.r_eff, p.e_star, impact_speed);
+    }
 };
 
 // Linear spring (Cundall-Strack, EDEM form), force-laws.md 6.11:
@@ -210,6 +216,12 @@ struct NormalSlot<NormalLaw::LinearSpring> {
     static inline NormalStiffnessT<L> eval(const Par&, const ContactGeometryT<L>& g,
                                            const LinearCoefficientsT<L>& lin, NormalStateT<L>&) {
         return {lin.stiffness * g.overlap, lin.damping, lin.stiffness, lin.damping};
+    }
+    // The damped oscillator's half period at the pair's k (section 4, 6.11).
+    template <class G>
+    static double contact_time(const PairParams& p, const G& g, double) {
+        const auto lin = linear_coefficients(p, g.r_eff, g.m_eff);
+        return linear_contact_time(g.m_eff, lin.stiffness, p.restitution);
     }
 };
 
@@ -248,6 +260,12 @@ struct NormalSlot<NormalLaw::HystereticSpring> {
         return {f_el, param(p, &PairParams::hyst_damping) * L::sqrt(g.m_eff * k), k_t,
                 param(p, &PairParams::linear_damping) * L::sqrt(g.m_eff * k_t)};
     }
+    // The force-active time of 6.9: (pi/2)(sqrt(m*/K1) + sqrt(m*/K2)).
+    template <class G>
+    static double contact_time(const PairParams& p, const G& g, double) {
+        const double k1 = p.hyst_k1_per_radius * g.r_eff;
+        return hysteretic_contact_time(g.m_eff, k1, p.hyst_k2_ratio * k1);
+    }
 };
 
 // Rocky linear (hysteretic) spring, force-laws.md 6.12, incremental, with
@@ -282,6 +300,12 @@ struct NormalSlot<NormalLaw::RockyHysteresis> {
         return {f, L::splat(0.0), param(p, &PairParams::rocky_tangential_ratio) * k_nl,
                 L::splat(0.0)};
     }
+    // t_cycle of section 4 / 6.12 (UNCONFIRMED expression, section 9 point 3).
+    template <class G>
+    static double contact_time(const PairParams& p, const G& g, double) {
+        const double k_nl = rocky_stiffness(p, g);
+        return hysteretic_contact_time(g.m_eff, k_nl, p.rocky_unload_ratio * k_nl);
+    }
 };
 
 // JKR (EDEM form), force-laws.md 6.7, through the contact radius a:
@@ -305,6 +329,12 @@ struct NormalSlot<NormalLaw::Jkr> {
         return {jkr_force_lanes<L>(gamma, e_star, g.r_eff, a), c_n,
                 8.0 * param(p, &PairParams::g_star) * a_h,
                 c_n * param(p, &PairParams::hm_stiffness_ratio_sqrt), repulsive};
+    }
+    // Hertz's contact time (section 4), as Hertz-Mindlin: JKR's attraction
+    // only lengthens the contact.
+    template <class G>
+    static double contact_time(const PairParams& p, const G& g, double impact_speed) {
+        return hertz_contact_time(g.m_eff, g.r_eff, p.e_star, impact_speed);
     }
 };
 

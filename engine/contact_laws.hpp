@@ -22,10 +22,13 @@
 #include <cstdint>
 #include <cstring>
 #include <numbers>
+#include <type_traits>
+#include <utility>
 
 #include "energy_audit.hpp"
 #include "jkr_range.hpp"
 #include "materials.hpp"
+#include "timestep.hpp"
 #include "vec3.hpp"
 
 namespace grist {
@@ -72,15 +75,6 @@ inline double param(const PairParams& p, double PairParams::*field) {
 // the limit; UNCONFIRMED (section 9 point 8): S0's garbled
 // `min(gamma_t K1 delta_t (+ damping?), mu F_n)` may leave it outside.
 inline constexpr bool kHystereticLimitIncludesDamping = true;  // UNCONFIRMED (force-laws.md 9.8)
-
-// Rocky loading stiffness, force-laws.md 6.12: K_p = E_p L_p with L = 2 R
-// (particle size), 1/K_nl = 1/K_p1 + 1/K_p2; a boundary has K_b = E_b L_p
-// (radius_j = 0 marks the wall).
-inline double rocky_loading_stiffness(const PairParams& p, double radius_i, double radius_j) {
-    const double l_i = 2.0 * radius_i;
-    const double l_j = radius_j > 0.0 ? 2.0 * radius_j : l_i;
-    return 1.0 / (p.inv_youngs_i / l_i + p.inv_youngs_j / l_j);
-}
 
 // JKR (EDEM form), force-laws.md 6.7, through the contact radius a:
 //   F_JKR = -4 sqrt(pi gamma E*) a^(3/2) + (4 E* / (3 R*)) a^3
@@ -168,6 +162,54 @@ inline void set_sphere_extents(ContactGeometry& g, double r_i, double r_j) {
     g.rolling_radius_j = r_j;
     g.size_i = 2.0 * r_i;
     g.size_j = r_j > 0.0 ? 2.0 * r_j : g.size_i;
+}
+
+// Rocky loading stiffness from the particles' radii (force-laws.md 6.12; a
+// boundary, radius_j = 0, has K_b = E_b L_i): rocky_stiffness at the
+// spheres' sizes.
+inline double rocky_loading_stiffness(const PairParams& p, double radius_i, double radius_j) {
+    ContactGeometry g{};
+    set_sphere_extents(g, radius_i, radius_j);
+    return rocky_stiffness(p, g);
+}
+
+// The kernel type of law k: its row of kLawSpecs (materials.hpp).
+template <int K>
+using LawOf = ContactLaw<kLawSpecs[K].normal, kLawSpecs[K].rolling, kLawSpecs[K].cohesive,
+                         kLawSpecs[K].tangential, kLawSpecs[K].adhesive>;
+
+template <LawId L>
+using LawType = LawOf<static_cast<int>(L)>;
+// Names for the laws the tests drive directly.
+using HertzMindlinLaw = LawType<law_id(NormalLaw::HertzMindlin, RollingLaw::None)>;
+using HertzMindlinCdtLaw = LawType<law_id(NormalLaw::HertzMindlin, RollingLaw::Cdt)>;
+using LinearSpringLaw = LawType<law_id(NormalLaw::LinearSpring, RollingLaw::None)>;
+using HystereticSpringLaw = LawType<law_id(NormalLaw::HystereticSpring, RollingLaw::None)>;
+using RockyHysteresisLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None)>;
+using RockySlidingLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                                       TangentialLaw::RockySliding)>;
+using RockyAdhesionLaw = LawType<law_id(NormalLaw::RockyHysteresis, RollingLaw::None, false,
+                                        TangentialLaw::Mindlin, true)>;
+using JkrLaw = LawType<law_id(NormalLaw::Jkr, RollingLaw::None)>;
+
+template <class F, int... K>
+decltype(auto) with_law_index(int law, F&& f, std::integer_sequence<int, K...>) {
+    using Result = decltype(f.template operator()<LawOf<0>>());
+    if constexpr (std::is_void_v<Result>) {
+        (void)((law == K ? (f.template operator()<LawOf<K>>(), true) : false) || ...);
+    } else {
+        Result result{};
+        (void)((law == K ? (result = f.template operator()<LawOf<K>>(), true) : false) || ...);
+        return result;
+    }
+}
+
+// Runs f.template operator()<Law>() for the law's type: the one switch on
+// the law, taken once per batch or range.
+template <class F>
+decltype(auto) with_law(LawId law, F&& f) {
+    return with_law_index(static_cast<int>(law), std::forward<F>(f),
+                          std::make_integer_sequence<int, kLawCount>{});
 }
 
 }  // namespace grist

@@ -37,29 +37,15 @@ double sphere_mass(double r, double density) {
     return density * (4.0 / 3.0) * std::numbers::pi * r * r * r;
 }
 
-// r_j = 0 for a wall.
+// r_j = 0 for a wall: the law's own contact time (NormalSlot::contact_time).
 double contact_time_of(const PairParams& p, double r_i, double r_j, double r_eff, double m_eff,
                        double v) {
-    switch (law_spec(p.law).normal) {
-        case NormalLaw::LinearSpring: {
-            const LinearCoefficients lin = linear_coefficients(p, r_eff, m_eff);
-            return linear_contact_time(m_eff, lin.stiffness, p.restitution);
-        }
-        case NormalLaw::HystereticSpring: {
-            // Force-active time of force-laws.md 6.9: (pi/2)(sqrt(m*/K1) + sqrt(m*/K2)).
-            const double k1 = p.hyst_k1_per_radius * r_eff;
-            return hysteretic_contact_time(m_eff, k1, p.hyst_k2_ratio * k1);
-        }
-        case NormalLaw::RockyHysteresis: {
-            // t_cycle of force-laws.md 4 / 6.12 (UNCONFIRMED expression, section 9 point 3).
-            const double k_nl = rocky_loading_stiffness(p, r_i, r_j);
-            return hysteretic_contact_time(m_eff, k_nl, p.rocky_unload_ratio * k_nl);
-        }
-        case NormalLaw::HertzMindlin:
-        case NormalLaw::Jkr:
-            break;
-    }
-    return hertz_contact_time(m_eff, r_eff, p.e_star, v);
+    ContactGeometry g{};
+    set_sphere_extents(g, r_i, r_j);
+    g.r_eff = r_eff;
+    g.m_eff = m_eff;
+    return with_law(
+        p.law, [&]<class Law>() { return NormalSlot<Law::normal_law>::contact_time(p, g, v); });
 }
 }  // namespace
 
