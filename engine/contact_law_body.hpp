@@ -330,11 +330,11 @@ struct NormalSlot<NormalLaw::Jkr> {
                 8.0 * param(p, &PairParams::g_star) * a_h,
                 c_n * param(p, &PairParams::hm_stiffness_ratio_sqrt), repulsive};
     }
-    // Hertz's contact time (section 4), as Hertz-Mindlin: JKR's attraction
-    // only lengthens the contact.
+    // Hertz-Mindlin's contact time (section 4): JKR's attraction only
+    // lengthens the contact.
     template <class G>
     static double contact_time(const PairParams& p, const G& g, double impact_speed) {
-        return hertz_contact_time(g.m_eff, g.r_eff, p.e_star, impact_speed);
+        return NormalSlot<NormalLaw::HertzMindlin>::contact_time(p, g, impact_speed);
     }
 };
 
@@ -783,6 +783,20 @@ inline Real sphere_lever(Real radius, Real overlap) {
     return radius - 0.5 * overlap;
 }
 
+// What a pair of spheres of radii r_i, r_j hands the law beside the normal
+// and overlap (already set): the arms to the middle of the overlap, the
+// rolling radii and Rocky's sizes (the diameters).
+template <class L>
+inline void sphere_pair_extents(ContactGeometryT<L>& g, typename L::Real r_i,
+                                typename L::Real r_j) {
+    g.lever_i = sphere_lever(r_i, g.overlap);
+    g.lever_j = sphere_lever(r_j, g.overlap);
+    g.rolling_radius_i = r_i;
+    g.rolling_radius_j = r_j;
+    g.size_i = 2.0 * r_i;
+    g.size_j = 2.0 * r_j;
+}
+
 // The geometry of two spheres in lanes (centres x, velocities v, spins w,
 // opening half kicks hk, radii r, masses m): normal from the centre of i
 // towards j, overlap r_i + r_j - |x_j - x_i|, each arm from a centre to the
@@ -805,17 +819,12 @@ inline ContactGeometryT<L> sphere_pair_geometry(
     g.normal = L::select(L::greater(dist, L::splat(0.0)), (1.0 / dist) * d, x_axis);
     const Vec& n = g.normal;
     g.overlap = rsum - dist;
-    g.lever_i = sphere_lever(r_i, g.overlap);
-    g.lever_j = sphere_lever(r_j, g.overlap);
+    sphere_pair_extents(g, r_i, r_j);
     // v_c = (v_i + w_i x r_ic) - (v_j + w_j x r_jc), r_ic = lever_i n, r_jc = -lever_j n
     g.contact_velocity = (v_i + g.lever_i * cross(w_i, n)) - (v_j - g.lever_j * cross(w_j, n));
     g.normal_rate_correction = dot(hk_i - hk_j, n);
     g.r_eff = r_i * r_j / rsum;
     g.m_eff = m_i * m_j / (m_i + m_j);
-    g.rolling_radius_i = r_i;
-    g.rolling_radius_j = r_j;
-    g.size_i = 2.0 * r_i;
-    g.size_j = 2.0 * r_j;
     g.spin_i = w_i;
     g.spin_j = w_j;
     if constexpr (Law::has_rolling_state) {

@@ -156,12 +156,10 @@ inline double jkr_stored_energy(double gamma, double e_star, double r_eff, doubl
 // the radii (r_j = 0: a wall, no arm, L_j = L_i), as sphere_pair_geometry and
 // wall_contact_geometry fill them. For tests and single-contact studies.
 inline void set_sphere_extents(ContactGeometry& g, double r_i, double r_j) {
-    g.lever_i = sphere_lever(r_i, g.overlap);
-    g.lever_j = r_j > 0.0 ? sphere_lever(r_j, g.overlap) : 0.0;
-    g.rolling_radius_i = r_i;
-    g.rolling_radius_j = r_j;
-    g.size_i = 2.0 * r_i;
-    g.size_j = r_j > 0.0 ? 2.0 * r_j : g.size_i;
+    sphere_pair_extents(g, r_i, r_j);
+    if (r_j > 0.0) return;
+    g.lever_j = 0.0;      // a wall: no arm (its reaction is summed separately)
+    g.size_j = g.size_i;  // and Rocky's L_j = L_i (6.12)
 }
 
 // Rocky loading stiffness from the particles' radii (force-laws.md 6.12; a

@@ -268,9 +268,10 @@ bool System::step() {
     // step keeps it.
     // (One thread allowed: nothing to choose; the team, as before, is then
     // one thread.)
-    if (!adaptive_threads || !parallel_eligible_ || omp_get_max_threads() < 2) {
+    const bool team_possible = parallel_eligible_ && omp_get_max_threads() > 1;
+    if (!adaptive_threads || !team_possible) {
         parallel_ = parallel_eligible_;
-        if (parallel_eligible_ && omp_get_max_threads() > 1) governor_.count(true);
+        if (team_possible) governor_.count(true);
         return advance();
     }
     parallel_ = governor_.use_team();
